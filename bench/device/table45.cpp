@@ -163,10 +163,31 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   if (with_cuda) {
-    for (int order : {1, 2}) {
-      const auto r = sens::propagate(model, cuda, problem(17, order));
-      for (const auto& x : r.diagnostics) std::printf("diagnostics (17 d, order %d): %s\n", order, x.c_str());
-    }
+    for (double d : {17.0, 200.0})
+      for (int order : {1, 2}) {
+        const auto r = sens::propagate(model, cuda, problem(d, order));
+        for (const auto& x : r.diagnostics) std::printf("diagnostics (%g d, order %d): %s\n", d, order, x.c_str());
+      }
+    // Where the tail goes as the options change (17 days, the shortest row with a target): the
+    // ratio to state-only, the tail and the phase times from the diagnostics.
+    const Timed st = time_it(model, var, problem(17, 0), repeat + 2);
+    std::printf("\nsweep at 17 d (state only %.4f s): order, options -> cuda / state, tail ms, GPU step / chunk / fold ms\n", st.seconds);
+    const std::vector<std::vector<std::pair<std::string, std::string>>> sweeps = {
+        {}, {{"nsub", "4096"}}, {{"nsub", "2048"}}, {{"nsub", "1024"}}, {{"nsub", "2048"}, {"block", "64"}}, {{"nsub", "2048"}, {"block", "32"}},
+        {{"chunk", "8"}}, {{"chunk", "32"}}, {{"reduce", "sequential"}}, {{"streams", "6"}, {"nsub", "2048"}}};
+    for (int order : {1, 2})
+      for (const auto& o : sweeps) {
+        sens::Problem q = problem(17, order);
+        std::string label;
+        for (const auto& [k, v] : o) {
+          q.options[k] = v;
+          label += k + "=" + v + " ";
+        }
+        const Timed t = time_it(model, cuda, q, repeat + 2);
+        std::printf("  order %d %-28s %.3f  tail %7.3f  %s\n", order, label.empty() ? "(defaults)" : label.c_str(), t.seconds / st.seconds,
+                    field(t.diag, "state integration "), t.diag.substr(t.diag.find("GPU time")).c_str());
+        std::fflush(stdout);
+      }
   }
   return 0;
 }

@@ -133,7 +133,7 @@ TEST(Cuda, SubTrajectoryBoundaries) {
     for (const long nsub : {16L, 48L, (s / 16) * 16, (s / 16 + 1) * 16, 1L << 20}) {
       for (const std::string block : {"32", "256"}) {
         for (const std::string streams : {"1", "3"}) {
-          for (const std::string reduce : {"sequential", "tree"}) {
+          for (const std::string reduce : {"chunked", "sequential", "tree"}) {
           p.options = {{"nsub", std::to_string(nsub)}, {"block", block}, {"streams", streams}, {"reduce", reduce}};
           expect_same(sens::propagate(*c.dynamics, cuda, p), ref, 1e-11,
                       "order " + std::to_string(order) + " nsub " + std::to_string(nsub) + " block " + block + " streams " + streams +
@@ -165,12 +165,17 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
     const double dm = rel_diff(rc.stm, ref.stm), dt = order == 2 ? rel_diff(rc.stt, ref.stt) : 0.0;
     p.options = {{"reduce", "tree"}};
     const auto rt = sens::propagate(*c.dynamics, cuda, p);
-    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " sequential: stm " << dm << " stt " << dt
-              << "; tree: stm " << rel_diff(rt.stm, ref.stm) << " stt " << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
+    p.options = {{"reduce", "sequential"}};
+    const auto rs = sens::propagate(*c.dynamics, cuda, p);
+    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm " << dm << " stt " << dt << "; sequential: stm "
+              << rel_diff(rs.stm, ref.stm) << " stt " << (order == 2 ? rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm "
+              << rel_diff(rt.stm, ref.stm) << " stt " << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
+    for (const auto& d : rc.diagnostics) std::cout << "[ diag ] " << d << "\n";
     // The target is 1e-12; `dual` itself is 1.4e-11 from an 80-bit reference on this mesh
     // (docs/gpu.md, "Accuracy"), so the agreement is bounded by the two methods' own rounding.
     expect_same(rc, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, order " + std::to_string(order));
-    // The GPU's sequential fold does the CPU's arithmetic entry by entry: bit for bit `parallel`.
+    // The GPU's chunk and fold kernels do the CPU's arithmetic entry by entry, and the default
+    // nsub of both backends are multiples of 16, so the chunks are the same: bit for bit `parallel`.
     sens::backends::ParallelBackend par;
     p.options = {};
     const auto rp = sens::propagate(*c.dynamics, par, p);
@@ -178,6 +183,9 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
     if (order == 2) {
       EXPECT_EQ(rc.stt, rp.stt);
     }
+    p.options = {{"reduce", "sequential"}};
+    const auto rps = sens::propagate(*c.dynamics, par, p);
+    EXPECT_EQ(rs.stm, rps.stm) << "order " << order << ", reduce=sequential";
   }
 }
 

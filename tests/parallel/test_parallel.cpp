@@ -72,9 +72,13 @@ TEST(Parallel, SubTrajectoryBoundaries) {
   for (const std::string& nsub : std::vector<std::string>{"1", "2", "7", "64", std::to_string(ref.steps - 1), std::to_string(ref.steps),
                                  std::to_string(ref.steps + 1), "100000000"}) {
     for (const std::string threads : {"2", "5"}) {
-      p.options = {{"nsub", nsub}, {"threads", threads}};
-      expect_same(run(par, c, p), ref, 1e-12, "nsub " + nsub + " threads " + threads);
+      for (const std::string chunk : {"1", "16", "5"}) {  // 5: chunks that do not divide the sub-trajectories
+        p.options = {{"nsub", nsub}, {"threads", threads}, {"chunk", chunk}};
+        expect_same(run(par, c, p), ref, 1e-12, "nsub " + nsub + " threads " + threads + " chunk " + chunk);
+      }
     }
+    p.options = {{"nsub", nsub}, {"threads", "3"}, {"reduce", "sequential"}};
+    expect_same(run(par, c, p), ref, 1e-12, "nsub " + nsub + " reduce sequential");
   }
   // 64 * 64 sub-trajectories of one step complete many groups, and one partial group.
   p.options = {};
@@ -96,12 +100,16 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
     p.tf = 100 * seed_orbit_period();
     const auto ref = run(order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, c, p);
     p.options = {{"threads", "3"}};
-    const auto rp = run(par, c, p);
+    const auto rp = run(par, c, p);  // reduce=chunked, chunk 16
+    p.options = {{"threads", "3"}, {"reduce", "sequential"}};
+    const auto rs = run(par, c, p);
     p.options = {{"threads", "3"}, {"reduce", "tree"}};
     const auto rt = run(par, c, p);
-    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " sequential: stm " << rel_diff(rp.stm, ref.stm) << " stt "
-              << (order == 2 ? rel_diff(rp.stt, ref.stt) : 0.0) << "; tree: stm " << rel_diff(rt.stm, ref.stm) << " stt "
-              << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
+    auto stt_diff = [&](const sens::Result& a) { return order == 2 ? rel_diff(a.stt, ref.stt) : 0.0; };
+    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm " << rel_diff(rp.stm, ref.stm) << " stt "
+              << stt_diff(rp) << "; sequential: stm " << rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm "
+              << rel_diff(rt.stm, ref.stm) << " stt " << stt_diff(rt) << "\n";
+    expect_same(rs, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, sequential, order " + std::to_string(order));
     // The target is 1e-12. Against an 80-bit reference on the same mesh `dual` itself is
     // 1.4e-11 off and the sequential fold 5.5e-12 (docs/gpu.md, "Accuracy"), so agreement between
     // the two is bounded by their own rounding: 2.3e-12 (STM) and 1.4e-11 (STT) measured. The
@@ -243,6 +251,43 @@ TEST(Stepwise, TreeProductEqualsSequentialProduct) {
     std::vector<double> c64_phi(c64.begin(), c64.begin() + n * n);
     for (int i = 0; i < n; ++i) c64_phi[i * n + i] += 1.0;
     EXPECT_LE(rel_diff(c64_phi, t64.phi), 1e-14);
+  }
+}
+
+// fold_range (the first level of reduce=chunked) is the sequential product of its maps, and a
+// product of chunk products is the product of all of them.
+TEST(Stepwise, ChunkFoldsComposeToTheSequentialProduct) {
+  const Case c = all_cases()[0];
+  const Mesh m = record(c, c.tof);
+  const int n = 6;
+  for (int order : {1, 2}) {
+    const int ms = sens::stepwise::map_size(n, order);
+    std::vector<double> flat(static_cast<std::size_t>(m.rec.size()) * ms);
+    std::vector<sens::SensitivityMap> maps;
+    for (long j = 0; j < m.rec.size(); ++j) {
+      double* buf = flat.data() + j * ms;
+      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr, buf);
+      sens::SensitivityMap sm = sens::SensitivityMap::identity(n, order);
+      for (int q = 0; q < n * n; ++q) sm.phi[q] += buf[q];
+      if (order == 2) std::copy(buf + n * n, buf + ms, sm.psi.begin());
+      maps.push_back(sm);
+    }
+    const auto seq = sens::sequential_product(maps);  // compose.hpp: phi form, an independent code path
+    for (const long chunk : {1L, 7L, 16L, m.rec.size()}) {
+      std::vector<double> acc(ms, 0.0), part(ms), tmp(ms), next(ms);
+      for (long first = 0; first < m.rec.size(); first += chunk) {
+        const long len = std::min(chunk, m.rec.size() - first);
+        sens::stepwise::fold_range(n, order, flat.data() + first * ms, len, part.data(), tmp.data());
+        sens::stepwise::compose_map(n, order, part.data(), acc.data(), next.data());
+        acc.swap(next);
+      }
+      std::vector<double> phi(acc.begin(), acc.begin() + n * n);
+      for (int i = 0; i < n; ++i) phi[i * n + i] += 1.0;
+      EXPECT_LE(rel_diff(phi, seq.phi), 1e-12) << "chunk " << chunk << " order " << order;
+      if (order == 2) {
+        EXPECT_LE(rel_diff(std::vector<double>(acc.begin() + n * n, acc.end()), seq.psi), 1e-12) << "chunk " << chunk;
+      }
+    }
   }
 }
 

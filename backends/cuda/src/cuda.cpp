@@ -127,7 +127,7 @@ struct HostBuffer {
 // One stream's worth of a sub-trajectory in flight.
 struct Slot {
   cudaStream_t stream = nullptr;
-  cudaEvent_t start = nullptr, stop = nullptr;
+  cudaEvent_t start = nullptr, after_step = nullptr, after_chunks = nullptr, stop = nullptr;
   HostBuffer h_rec, h_out;
   DeviceBuffer d_rec, d_maps, d_a, d_b;
   long sub = -1;  // sub-trajectory index in flight, -1 if none
@@ -260,7 +260,7 @@ Compiled compile(const Dynamics& d, int order, int arch, bool verbose) {
 
 struct Module {
   cudaLibrary_t library = nullptr;
-  cudaKernel_t step = nullptr, reduce = nullptr, fold = nullptr;
+  cudaKernel_t step = nullptr, reduce = nullptr, chunks = nullptr, fold = nullptr;
   double compile_seconds = 0.0;
   bool from_cache = false;
 };
@@ -287,6 +287,7 @@ struct DeviceState {
     check(cudaLibraryLoadData(&m.library, c.cubin.data(), nullptr, nullptr, 0, nullptr, nullptr, 0), "cudaLibraryLoadData");
     check(cudaLibraryGetKernel(&m.step, m.library, "sens_step_maps"), "cudaLibraryGetKernel(sens_step_maps)");
     check(cudaLibraryGetKernel(&m.reduce, m.library, "sens_reduce"), "cudaLibraryGetKernel(sens_reduce)");
+    check(cudaLibraryGetKernel(&m.chunks, m.library, "sens_chunks"), "cudaLibraryGetKernel(sens_chunks)");
     check(cudaLibraryGetKernel(&m.fold, m.library, "sens_fold"), "cudaLibraryGetKernel(sens_fold)");
     m.compile_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     m.from_cache = c.from_cache;
@@ -297,8 +298,7 @@ struct DeviceState {
     while (static_cast<int>(slots.size()) <= k) {
       auto s = std::make_unique<Slot>();
       check(cudaStreamCreateWithFlags(&s->stream, cudaStreamNonBlocking), "cudaStreamCreate");
-      check(cudaEventCreate(&s->start), "cudaEventCreate");
-      check(cudaEventCreate(&s->stop), "cudaEventCreate");
+      for (cudaEvent_t* e : {&s->start, &s->after_step, &s->after_chunks, &s->stop}) check(cudaEventCreate(e), "cudaEventCreate");
       slots.push_back(std::move(s));
     }
     return *slots[static_cast<std::size_t>(k)];
@@ -328,10 +328,14 @@ DeviceState& device_state(int device) {
   return *s;
 }
 
-// Launches the step-map kernel and the reduction levels for `count` records in slot s, then the
-// copy of the one resulting map back to s.h_out. All on s.stream.
-void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, int ms, int block, bool sequential,
-                double* acc, cudaEvent_t fold_done) {
+enum class Reduce { chunked, sequential, tree };
+
+// Launches, on s.stream, the copy of `count` records to the device, the step-map kernel and the
+// reduction of reduce: chunked = chunk kernel, then the fold of the chunk maps into acc after the
+// previous sub-trajectory's fold (event fold_done); sequential = the fold of the per-step maps;
+// tree = the in-block tree levels and the copy of the one resulting map back to s.h_out.
+void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, int ms, int block, Reduce reduce, int chunk, double* acc,
+                cudaEvent_t fold_done) {
   check(cudaEventRecord(s.start, s.stream), "cudaEventRecord");
   const std::size_t rec_bytes = static_cast<std::size_t>(count) * (n + 2) * sizeof(double);
   check(cudaMemcpyAsync(s.d_rec.ptr, s.h_rec.ptr, rec_bytes, cudaMemcpyHostToDevice, s.stream), "cudaMemcpyAsync (records to device)");
@@ -342,10 +346,22 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
   const unsigned grid = static_cast<unsigned>((count + block - 1) / block);
   check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.step), dim3(grid), dim3(static_cast<unsigned>(block)), step_params, 0, s.stream),
         "cudaLaunchKernel(sens_step_maps)");
+  check(cudaEventRecord(s.after_step, s.stream), "cudaEventRecord");
   long long c = count;
   double* in = s.d_maps.ptr;
   double* out = s.d_a.ptr;
-  if (sequential) {  // fold this sub-trajectory into acc after the previous one's fold
+  if (reduce == Reduce::chunked) {  // one thread per chunk of `chunk` steps
+    void* chunk_params[] = {&c, &chunk, &in, &out};
+    const long long nchunks = (c + chunk - 1) / chunk;
+    constexpr int chunk_block = 64;
+    check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.chunks), dim3(static_cast<unsigned>((nchunks + chunk_block - 1) / chunk_block)),
+                           dim3(chunk_block), chunk_params, 0, s.stream),
+          "cudaLaunchKernel(sens_chunks)");
+    c = nchunks;
+    in = out;
+  }
+  check(cudaEventRecord(s.after_chunks, s.stream), "cudaEventRecord");
+  if (reduce != Reduce::tree) {  // fold into acc after the previous sub-trajectory's fold
     check(cudaStreamWaitEvent(s.stream, fold_done, 0), "cudaStreamWaitEvent");
     void* fold_params[] = {&c, &in, &acc};
     const unsigned fold_threads = static_cast<unsigned>(std::min(1024, ((ms > 256 ? 256 : ms) + 31) / 32 * 32));
@@ -398,9 +414,11 @@ std::vector<OptionSpec> CudaBackend::options() const {
   return {{"nsub", "0", "steps per sub-trajectory (multiple of 16; 0: the seed's 30720/scale, 7680 for order 1, 15360 for order 2)"},
           {"block", "256", "threads per block of the step-map and reduction kernels (multiple of 32, <= 1024)"},
           {"streams", "3", "CUDA streams, i.e. sub-trajectories in flight (>= 1)"},
-          {"reduce", "sequential",
-           "sequential: per-step maps folded in time order on the GPU (accurate to ~1e-11 after 100 revolutions); tree: the seed's "
-           "balanced in-block tree, then across blocks and sub-trajectories (faster tail, ~1e-9 after 100 revolutions, see docs/gpu.md)"},
+          {"reduce", "chunked",
+           "chunked: each chunk of `chunk` steps folded in time order by one GPU thread, then the chunk maps folded in time order "
+           "(as accurate as sequential, docs/gpu.md); sequential: every per-step map folded in time order by one block (slow tail); "
+           "tree: the seed's balanced in-block tree, then across blocks and sub-trajectories (~1e-9 after 100 revolutions)"},
+          {"chunk", "16", "steps per chunk of reduce=chunked (>= 1)"},
           {"device", "0", "CUDA device index"}};
 }
 
@@ -417,7 +435,10 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
     throw Error(ErrorKind::invalid_input, fmt::format("backend 'cuda': option block must be a multiple of 32, but {} was given", block));
   const int streams = static_cast<int>(opts.integer("streams", 1, 32));
   const int device = static_cast<int>(opts.integer("device", 0, 1023));
-  const bool sequential = opts.choice("reduce", {"sequential", "tree"}) == "sequential";
+  const std::string reduce_name = opts.choice("reduce", {"chunked", "sequential", "tree"});
+  const Reduce reduce = reduce_name == "chunked" ? Reduce::chunked : reduce_name == "sequential" ? Reduce::sequential : Reduce::tree;
+  const int chunk = static_cast<int>(opts.integer("chunk", 1, 1L << 20));
+  const bool folds = reduce != Reduce::tree;
   check_width(d);
 
   DeviceState& ds = device_state(device);
@@ -429,7 +450,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   const int n = r.n, m = r.m, w = n + m;
   const int ms = stepwise::map_size(w, p.order);
   const std::size_t cap = static_cast<std::size_t>(nsub);
-  const std::size_t level_maps = (cap + block - 1) / block;
+  const std::size_t level_maps = std::max((cap + block - 1) / block, (cap + chunk - 1) / static_cast<std::size_t>(chunk));
   for (int k = 0; k < streams; ++k) {
     Slot& s = ds.slot(k);
     s.sub = -1;
@@ -441,7 +462,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
     s.d_b.ensure(level_maps * ms * sizeof(double), "reduction level");
   }
   const StepArgs base_args = make_args(d, p.u);
-  if (sequential) {
+  if (folds) {
     ds.acc.ensure(static_cast<std::size_t>(ms) * sizeof(double), "running product");
     if (ds.fold_done == nullptr) check(cudaEventCreateWithFlags(&ds.fold_done, cudaEventDisableTiming), "cudaEventCreate");
     Slot& s0 = ds.slot(0);
@@ -450,13 +471,21 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   }
 
   std::vector<std::vector<double>> sub_maps;
-  double gpu_ms = 0.0;
+  // Event-timed GPU phases summed over sub-trajectories (the fold's includes its wait for the
+  // previous fold), and the host time the integrating thread spends launching and harvesting.
+  double gpu_ms = 0.0, step_ms = 0.0, chunk_ms = 0.0, fold_ms = 0.0, host_ms = 0.0;
+  auto elapsed = [](cudaEvent_t a, cudaEvent_t b) {
+    float v = 0.0f;
+    return cudaEventElapsedTime(&v, a, b) == cudaSuccess ? static_cast<double>(v) : 0.0;
+  };
   auto harvest = [&](Slot& s) {
     if (s.sub < 0) return;
     check(cudaEventSynchronize(s.stop), "cudaEventSynchronize (sub-trajectory kernels)");
-    float ms_elapsed = 0.0f;
-    if (cudaEventElapsedTime(&ms_elapsed, s.start, s.stop) == cudaSuccess) gpu_ms += ms_elapsed;
-    if (!sequential) {
+    gpu_ms += elapsed(s.start, s.stop);
+    step_ms += elapsed(s.start, s.after_step);
+    chunk_ms += elapsed(s.after_step, s.after_chunks);
+    fold_ms += elapsed(s.after_chunks, s.stop);
+    if (!folds) {
       if (static_cast<long>(sub_maps.size()) <= s.sub) sub_maps.resize(static_cast<std::size_t>(s.sub) + 1);
       sub_maps[static_cast<std::size_t>(s.sub)].assign(s.h_out.ptr, s.h_out.ptr + ms);
     }
@@ -476,14 +505,16 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
       r.mesh_h.push_back(hj);
     }
     if (++filled == nsub) {
+      const auto h0 = std::chrono::steady_clock::now();
       Slot& s = ds.slot(cur);
-      launch_sub(mod, s, base_args, filled, n, ms, block, sequential, ds.acc.ptr, ds.fold_done);
+      launch_sub(mod, s, base_args, filled, n, ms, block, reduce, chunk, ds.acc.ptr, ds.fold_done);
       s.sub = subs++;
       cur = (cur + 1) % streams;
       Slot& next = ds.slot(cur);
       harvest(next);  // its previous sub-trajectory, long done in the normal case
       rec = next.h_rec.ptr;
       filled = 0;
+      host_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - h0).count();
     }
   };
   struct StateRhs {
@@ -497,7 +528,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   const auto t_end = std::chrono::steady_clock::now();
   if (filled > 0) {
     Slot& s = ds.slot(cur);
-    launch_sub(mod, s, base_args, filled, n, ms, block, sequential, ds.acc.ptr, ds.fold_done);
+    launch_sub(mod, s, base_args, filled, n, ms, block, reduce, chunk, ds.acc.ptr, ds.fold_done);
     s.sub = subs++;
   }
   for (int k = 0; k < streams; ++k) harvest(ds.slot(k));
@@ -506,7 +537,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   r.rhs_evaluations += 13 * stats.steps;
 
   std::vector<double> map(static_cast<std::size_t>(ms), 0.0);  // D = 0: identity (no step)
-  if (sequential) {
+  if (folds) {
     if (subs > 0) {
       check(cudaEventSynchronize(ds.fold_done), "cudaEventSynchronize (fold)");
       check(cudaMemcpy(map.data(), ds.acc.ptr, map.size() * sizeof(double), cudaMemcpyDeviceToHost), "cudaMemcpy (product to host)");
@@ -518,10 +549,11 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   }
   stepwise::extract_result(n, m, p.order, map.data(), r);
   const double tail_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_end).count();
-  r.diagnostics.push_back(fmt::format("cuda: device {} ({}, sm_{}), reduce {}, nsub {}, block {}, streams {}, {} sub-trajectories, "
-                                      "GPU time {:.3f} ms, tail after the state integration {:.3f} ms, module {} in {:.3f} s",
-                                      device, ds.name, ds.arch, sequential ? "sequential" : "tree", nsub, block, streams, subs, gpu_ms, tail_ms,
-                                      mod.from_cache ? "from the disk cache" : "compiled", mod.compile_seconds));
+  r.diagnostics.push_back(fmt::format("cuda: device {} ({}, sm_{}), reduce {}, chunk {}, nsub {}, block {}, streams {}, {} sub-trajectories, "
+                                      "GPU time {:.3f} ms (step maps {:.3f}, chunks {:.3f}, fold incl. wait {:.3f}), host launch+harvest "
+                                      "in the integration {:.3f} ms, tail after the state integration {:.3f} ms, module {} in {:.3f} s",
+                                      device, ds.name, ds.arch, reduce_name, chunk, nsub, block, streams, subs, gpu_ms, step_ms, chunk_ms,
+                                      fold_ms, host_ms, tail_ms, mod.from_cache ? "from the disk cache" : "compiled", mod.compile_seconds));
   return r;
 }
 

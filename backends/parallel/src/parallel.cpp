@@ -6,6 +6,7 @@
 #include <exception>
 #include <map>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -32,9 +33,11 @@ constexpr long group_size = 64;
 template <int W>
 class Pipeline {
  public:
-  Pipeline(const Dynamics& d, const double* u, int order, int workers, bool sequential)
+  // chunk = 0: every per-step map goes to the serial fold (reduce=sequential); chunk >= 1: the
+  // worker folds each chunk of `chunk` steps of its sub-trajectory first (reduce=chunked).
+  Pipeline(const Dynamics& d, const double* u, int order, int workers, bool sequential, int chunk)
       : m_d(d), m_u(u), m_order(order), m_n(d.state_dim()), m_w(d.state_dim() + d.control_dim()),
-        m_ms(stepwise::map_size(m_w, order)), m_sequential(sequential), m_acc(static_cast<std::size_t>(m_ms), 0.0),
+        m_ms(stepwise::map_size(m_w, order)), m_sequential(sequential), m_chunk(chunk), m_acc(static_cast<std::size_t>(m_ms), 0.0),
         m_fold_tmp(static_cast<std::size_t>(m_ms)) {
     m_threads.reserve(static_cast<std::size_t>(workers));
     for (int k = 0; k < workers; ++k) m_threads.emplace_back([this] { work(); });
@@ -81,12 +84,21 @@ class Pipeline {
     StepRecords rec;
   };
 
-  // All per-step maps of a sub-trajectory, back to back (sequential mode).
+  // All per-step maps of a sub-trajectory, back to back (sequential mode), or its chunk maps
+  // (chunked mode: chunk c = the fold of steps [c chunk, (c + 1) chunk), stepwise::fold_range, the
+  // arithmetic of the GPU's sens_chunks).
   std::vector<double> step_maps(const StepRecords& rec) const {
     std::vector<double> maps(static_cast<std::size_t>(rec.size()) * m_ms);
     for (long j = 0; j < rec.size(); ++j)
       stepwise::step_map_cpu<W>(m_d, m_order, rec.t[j], rec.h[j], rec.x.data() + j * m_n, m_u, maps.data() + j * m_ms);
-    return maps;
+    if (m_chunk <= 1) return maps;
+    const long nchunks = (rec.size() + m_chunk - 1) / m_chunk;
+    std::vector<double> chunks(static_cast<std::size_t>(nchunks) * m_ms), tmp(static_cast<std::size_t>(m_ms));
+    for (long c = 0; c < nchunks; ++c) {
+      const long first = c * m_chunk, len = std::min<long>(m_chunk, rec.size() - first);
+      stepwise::fold_range(m_w, m_order, maps.data() + first * m_ms, len, chunks.data() + c * m_ms, tmp.data());
+    }
+    return chunks;
   }
 
   // Sequential mode: folds every sub-trajectory that is next in time order into m_acc. Called with
@@ -168,6 +180,7 @@ class Pipeline {
   const double* m_u;
   int m_order, m_n, m_w, m_ms;
   bool m_sequential;
+  int m_chunk;
   std::vector<double> m_acc, m_fold_tmp;             // sequential mode: running product (D form)
   std::map<long, std::vector<double>> m_pending;     // sequential mode: step maps waiting for their turn
   long m_next_fold = 0;
@@ -199,9 +212,12 @@ std::string_view ParallelBackend::description() const {
 
 std::vector<OptionSpec> ParallelBackend::options() const {
   return {{"nsub", "128", "steps per sub-trajectory handed to a worker (>= 1)"},
-          {"reduce", "sequential",
-           "sequential: per-step maps folded strictly in time order by one worker at a time (accurate, ~1e-11 after 100 "
-           "revolutions; the fold is serial); tree: balanced trees within and across sub-trajectories (parallel, ~1e-8; docs/gpu.md)"},
+          {"reduce", "chunked",
+           "chunked: each worker folds every chunk of `chunk` steps of its sub-trajectory in time order, then the chunk maps are "
+           "folded in time order by one worker at a time (as accurate as sequential, docs/gpu.md); sequential: every per-step map "
+           "folded in time order by one worker at a time (the fold is serial); tree: balanced trees within and across "
+           "sub-trajectories (parallel, ~1e-8 after 100 revolutions)"},
+          {"chunk", "16", "steps per chunk of reduce=chunked (>= 1); chunks start at each sub-trajectory's first step"},
           {"threads", "0", "threads in all, the integrating one included (0: the hardware threads; >= 2 uses workers)"}};
 }
 
@@ -211,7 +227,9 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   long threads = opts.integer("threads", 0, 4096);
   if (threads == 0) threads = std::max(2u, std::thread::hardware_concurrency());
   const int workers = static_cast<int>(std::max(1L, threads - 1));
-  const bool sequential = opts.choice("reduce", {"sequential", "tree"}) == "sequential";
+  const std::string reduce = opts.choice("reduce", {"chunked", "sequential", "tree"});
+  const bool sequential = reduce != "tree";
+  const int chunk = reduce == "chunked" ? static_cast<int>(opts.integer("chunk", 1, 1L << 20)) : 0;
   if (p.order != 1 && p.order != 2)
     throw Error(ErrorKind::unsupported, fmt::format("backend 'parallel' computes orders 1 and 2, but order {} was requested", p.order));
 
@@ -222,7 +240,7 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   IntegrationStats stats;
   stepwise::with_width(w, [&](auto width) {
     constexpr int W = decltype(width)::value;
-    Pipeline<W> pipe(d, p.u.data(), p.order, workers, sequential);
+    Pipeline<W> pipe(d, p.u.data(), p.order, workers, sequential, chunk);
     StepRecords rec;
     rec.n = n;
     auto fresh = [&] {
@@ -254,8 +272,8 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   add_stats(r, stats);
   r.rhs_evaluations += 13 * stats.steps;  // the per-step re-takes, in the derivative scalar
   stepwise::extract_result(n, m, p.order, map.data(), r);
-  r.diagnostics.push_back(fmt::format("parallel: {} threads ({} workers), nsub {}, reduce {}", workers + 1, workers, nsub,
-                                      sequential ? "sequential" : "tree"));
+  r.diagnostics.push_back(fmt::format("parallel: {} threads ({} workers), nsub {}, reduce {}{}", workers + 1, workers, nsub, reduce,
+                                      chunk > 0 ? fmt::format(", chunk {}", chunk) : std::string()));
   return r;
 }
 

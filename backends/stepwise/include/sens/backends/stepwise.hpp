@@ -242,5 +242,25 @@ SENS_HD inline void copy_map(int w, int order, const double* from, double* to) {
   for (int i = 0; i < map_size(w, order); ++i) to[i] = from[i];
 }
 
+// The sequential fold of `count` >= 1 consecutive maps stored back to back in time order:
+// out = maps[count-1] o ... o maps[0], each product "step map o running product" (compose_map),
+// so that the right factor of every product is the running product and the left one a single
+// step's near-identity map (docs/gpu.md, "Accuracy"). tmp: map_size scratch; out must not alias
+// maps or tmp. This is the first level of reduce=chunked (one chunk of `chunk` steps per call), on
+// the CPU (`parallel`) and one thread per chunk on the GPU (`cuda`), with the same arithmetic.
+SENS_HD inline void fold_range(int w, int order, const double* maps, long long count, double* out, double* tmp) {
+  const int ms = map_size(w, order);
+  double* acc = out;
+  double* next = tmp;
+  copy_map(w, order, maps, acc);
+  for (long long j = 1; j < count; ++j) {
+    compose_map(w, order, maps + j * ms, acc, next);
+    double* t = acc;
+    acc = next;
+    next = t;
+  }
+  if (acc != out) copy_map(w, order, acc, out);
+}
+
 }  // namespace stepwise
 SENS_END_NAMESPACE
