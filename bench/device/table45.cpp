@@ -145,10 +145,23 @@ int main(int argc, char** argv) {
       c2t = time_it(model, cuda, with(problem(d, 2), "tree"), repeat);
     }
     const double s = st.seconds;
+    // The ratios to state-only are medians of paired runs (state-only, then the backend, again and
+    // again), so that the machine's drift between the two measurements cancels.
+    auto paired = [&](const sens::SensitivityBackend& b, const sens::Problem& q) {
+      std::vector<double> r;
+      const int reps = d <= 25 ? 9 : 5;
+      for (int k = 0; k < reps; ++k) {
+        const double a = sens::propagate(model, var, problem(d, 0)).seconds;
+        r.push_back(sens::propagate(model, b, q).seconds / a);
+      }
+      return median(r);
+    };
+    const double rc1 = with_cuda ? paired(cuda, problem(d, 1)) : NAN, rc2 = with_cuda ? paired(cuda, problem(d, 2)) : NAN;
+    const double rp1 = paired(par, problem(d, 1)), rp2 = paired(par, problem(d, 2));
     out << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},"
                        "{:.3f},{:.3f},{:.3f},{:.3f},{:.3e},{:.3e},{:.3e},{:.3e},{:.6f},{:.6f},{:.6f},{:.6f},{:.3e},{:.3e},{:.3f},{:.3f}\n",
-                       d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, c1.seconds / s,
-                       c2.seconds / s, p1.seconds / s, p2.seconds / s, v1.seconds / c1.seconds, v1.seconds / s, v2.seconds / c2.seconds,
+                       d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp1, rp2,
+                       v1.seconds / c1.seconds, v1.seconds / s, v2.seconds / c2.seconds,
                        v2.seconds / s, v1.seconds / p1.seconds, v2.seconds / p2.seconds, field(c1.diag, "GPU time "),
                        field(c1.diag, "state integration "), field(c2.diag, "GPU time "), field(c2.diag, "state integration "),
                        with_cuda ? rel_diff(c1.result.stm, v1.result.stm) : NAN, with_cuda ? rel_diff(c2.result.stt, v2.result.stt) : NAN,
@@ -158,8 +171,8 @@ int main(int argc, char** argv) {
                        field(c2t.diag, "state integration "));
     out.flush();
     std::printf("%7.2f %7ld | %7.4f | %7.4f %7.4f %7.4f | %7.3f %7.4f %7.4f | %6.3f %6.3f %6.3f %6.3f %6.3f | %6.2f %6.2f\n", d,
-                st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, c1.seconds / s, c2.seconds / s,
-                p2.seconds / s, p2t.seconds / s, c2t.seconds / s, v1.seconds / c1.seconds, v2.seconds / c2.seconds);
+                st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp2, p2t.seconds / s,
+                c2t.seconds / s, v1.seconds / c1.seconds, v2.seconds / c2.seconds);
     std::fflush(stdout);
   }
   if (with_cuda) {
@@ -175,6 +188,14 @@ int main(int argc, char** argv) {
     const std::vector<std::vector<std::pair<std::string, std::string>>> sweeps = {
         {}, {{"nsub", "4096"}}, {{"nsub", "2048"}}, {{"nsub", "1024"}}, {{"nsub", "2048"}, {"block", "64"}}, {{"nsub", "2048"}, {"block", "32"}},
         {{"chunk", "8"}}, {{"chunk", "32"}}, {{"reduce", "sequential"}}, {{"streams", "6"}, {"nsub", "2048"}}};
+    // parallel: how many threads pay off on this host (hardware threads may share cores with the
+    // integrating thread).
+    for (const char* th : {"4", "8", "12", "15", "16"}) {
+      sens::Problem q = problem(17, 2);
+      q.options["threads"] = th;
+      const Timed t = time_it(model, par, q, repeat + 2);
+      std::printf("  parallel order 2 threads=%-3s %.3f\n", th, t.seconds / st.seconds);
+    }
     for (int order : {1, 2})
       for (const auto& o : sweeps) {
         sens::Problem q = problem(17, order);

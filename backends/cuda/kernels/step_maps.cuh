@@ -14,8 +14,8 @@
 //   sens_reduce     block b reduces maps [b B, (b+1) B) of its input in a balanced tree inside
 //                   the block (seed Eq. 4, 5; the seed's "thread recursion") and writes one map.
 //                   The input is overwritten (the tree works in place). (reduce=tree)
-//   sens_chunks     one thread per chunk of `chunk` consecutive steps folds their maps in time
-//                   order (reduce=chunked, the default).
+//   sens_chunks     one block per chunk of `chunk` consecutive steps folds their maps in time
+//                   order, one thread per entry (reduce=chunked, the default).
 //   sens_fold       one block folds chunk maps (or per-step maps, reduce=sequential) into the
 //                   running product, in time order, across sub-trajectories.
 // IEEE double throughout: the host compiles this with --fmad=false and without fast-math, so the
@@ -83,62 +83,76 @@ extern "C" __global__ void sens_reduce(const long long count, double* in, double
   if (tid == 0) sens::stepwise::copy_map(SENS_CUDA_W, SENS_CUDA_ORDER, mine, out + blockIdx.x * sens_map_size);
 }
 
-// First level of reduce=chunked (the default, docs/gpu.md "Accuracy"): thread c folds the per-step
-// maps [c * chunk, min((c + 1) * chunk, count)) of a sub-trajectory in time order
-// (stepwise::fold_range, the CPU's arithmetic) and writes chunk map c to out.
-extern "C" __global__ void sens_chunks(const long long count, const int chunk, const double* maps, double* out) {
-  const long long c = static_cast<long long>(blockIdx.x) * blockDim.x + threadIdx.x;
-  const long long first = c * chunk;
-  if (first >= count) return;
-  const long long len = count - first < chunk ? count - first : chunk;
-  double tmp[sens_map_size];
-  sens::stepwise::fold_range(SENS_CUDA_W, SENS_CUDA_ORDER, maps + first * sens_map_size, len, out + c * sens_map_size, tmp);
-}
-
-// Maps staged in shared memory per batch of the fold: one coalesced load per batch instead of a
+// Maps staged in shared memory per batch of a fold: one coalesced load per batch instead of a
 // global-memory latency per map; sized to stay within the 48 KB of static shared memory.
 constexpr int sens_fold_fixed = 2 * sens_map_size + (SENS_CUDA_ORDER == 2 ? SENS_CUDA_W * SENS_CUDA_W * SENS_CUDA_W : 0);
 constexpr int sens_fold_room = (6000 - sens_fold_fixed) / sens_map_size;
 constexpr int sens_fold_batch = sens_fold_room < 1 ? 1 : (sens_fold_room > 16 ? 16 : sens_fold_room);
 
-// Sequential fold (the second level of reduce=chunked, and all of reduce=sequential): one block
-// folds the maps [0, count) (chunk maps, or per-step maps) into the running product acc, strictly
-// in time order, acc = map_j o acc, one thread per output entry (stepwise::compose_*_entry, the
-// arithmetic of compose_map). acc (global, D form) carries over from one sub-trajectory to the
-// next; the launches are ordered by events. The maps are staged sens_fold_batch at a time.
-extern "C" __global__ void sens_fold(const long long count, const double* maps, double* acc) {
+struct SensFoldShared {
+  double acc[2][sens_map_size];
+  double map[sens_fold_batch * sens_map_size];
+#if SENS_CUDA_ORDER == 2
+  double w[SENS_CUDA_W * SENS_CUDA_W * SENS_CUDA_W];
+#endif
+};
+
+// The block folds maps [0, count) into its running product sh.acc[cur], strictly in time order,
+// acc = map_j o acc, one thread per output entry (stepwise::compose_*_entry: the arithmetic of
+// compose_map). Returns the index of the buffer that holds the result. Every thread must call it.
+__device__ inline int sens_fold_block(SensFoldShared& sh, int cur, const long long count, const double* maps) {
   constexpr int w = SENS_CUDA_W;
   constexpr int ww = w * w;
-  __shared__ double s_acc[2][sens_map_size];
-  __shared__ double s_map[sens_fold_batch * sens_map_size];
-#if SENS_CUDA_ORDER == 2
-  __shared__ double s_w[w * ww];
-#endif
   const int tid = threadIdx.x, nt = blockDim.x;
-  for (int e = tid; e < sens_map_size; e += nt) s_acc[0][e] = acc[e];
-  int cur = 0;
   for (long long j0 = 0; j0 < count; j0 += sens_fold_batch) {
     const int nb = count - j0 < sens_fold_batch ? static_cast<int>(count - j0) : sens_fold_batch;
-    __syncthreads();  // the previous batch is no longer read
+    __syncthreads();  // the previous batch is no longer read; acc is complete
     const double* src = maps + j0 * sens_map_size;
-    for (int e = tid; e < nb * sens_map_size; e += nt) s_map[e] = src[e];
+    for (int e = tid; e < nb * sens_map_size; e += nt) sh.map[e] = src[e];
     __syncthreads();
     for (int b = 0; b < nb; ++b) {
-      const double* m = s_map + b * sens_map_size;
-      const double* da = s_acc[cur];
-      double* out = s_acc[cur ^ 1];
+      const double* m = sh.map + b * sens_map_size;
+      const double* da = sh.acc[cur];
+      double* out = sh.acc[cur ^ 1];
 #if SENS_CUDA_ORDER == 2
-      for (int q = tid; q < w * ww; q += nt) s_w[q] = sens::stepwise::compose_w_entry(w, m + ww, da, q);
+      for (int q = tid; q < w * ww; q += nt) sh.w[q] = sens::stepwise::compose_w_entry(w, m + ww, da, q);
       __syncthreads();
       for (int q = tid; q < w * ww; q += nt) {
         const int k = q % w, jj = (q / w) % w, i = q / ww;
-        out[ww + q] = sens::stepwise::compose_psi_entry(w, m, da + ww, da, s_w + i * ww, i, jj, k);
+        out[ww + q] = sens::stepwise::compose_psi_entry(w, m, da + ww, da, sh.w + i * ww, i, jj, k);
       }
 #endif
       for (int e = tid; e < ww; e += nt) out[e] = sens::stepwise::compose_d_entry(w, m, da, e);
       cur ^= 1;
-      __syncthreads();  // out is complete before it is read as da (and s_w before it is rewritten)
+      __syncthreads();  // out is complete before it is read as da (and sh.w before it is rewritten)
     }
   }
-  for (int e = tid; e < sens_map_size; e += nt) acc[e] = s_acc[cur][e];
+  return cur;
+}
+
+// First level of reduce=chunked (the default, docs/gpu.md "Accuracy"): block c folds the per-step
+// maps [c * chunk, min((c + 1) * chunk, count)) of a sub-trajectory in time order, starting from
+// the chunk's first map (the arithmetic of stepwise::fold_range on the CPU), into chunk map c.
+extern "C" __global__ void sens_chunks(const long long count, const int chunk, const double* maps, double* out) {
+  __shared__ SensFoldShared sh;
+  const long long first = static_cast<long long>(blockIdx.x) * chunk;
+  if (first >= count) return;  // the whole block leaves together
+  const long long len = count - first < chunk ? count - first : chunk;
+  const double* mine = maps + first * sens_map_size;
+  for (int e = threadIdx.x; e < sens_map_size; e += blockDim.x) sh.acc[0][e] = mine[e];
+  const int cur = sens_fold_block(sh, 0, len - 1, mine + sens_map_size);
+  __syncthreads();
+  for (int e = threadIdx.x; e < sens_map_size; e += blockDim.x) out[blockIdx.x * sens_map_size + e] = sh.acc[cur][e];
+}
+
+// Sequential fold (the second level of reduce=chunked, and all of reduce=sequential): one block
+// folds the maps [0, count) (chunk maps, or per-step maps) into the running product acc (global,
+// D form), which carries over from one sub-trajectory to the next; the launches are ordered by
+// events.
+extern "C" __global__ void sens_fold(const long long count, const double* maps, double* acc) {
+  __shared__ SensFoldShared sh;
+  for (int e = threadIdx.x; e < sens_map_size; e += blockDim.x) sh.acc[0][e] = acc[e];
+  const int cur = sens_fold_block(sh, 0, count, maps);
+  __syncthreads();
+  for (int e = threadIdx.x; e < sens_map_size; e += blockDim.x) acc[e] = sh.acc[cur][e];
 }

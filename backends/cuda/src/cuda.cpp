@@ -268,6 +268,7 @@ struct Module {
 struct DeviceState {
   int index = 0;
   int arch = 0;
+  int sms = 1;  // streaming multiprocessors
   std::string name;
   std::mutex mutex;  // one propagation at a time per device
   std::map<std::string, Module> modules;
@@ -323,6 +324,7 @@ DeviceState& device_state(int device) {
   auto* s = new DeviceState();
   s->index = device;
   s->arch = prop.major * 10 + prop.minor;
+  s->sms = std::max(1, prop.multiProcessorCount);
   s->name = prop.name;
   states->emplace(device, s);
   return *s;
@@ -330,12 +332,15 @@ DeviceState& device_state(int device) {
 
 enum class Reduce { chunked, sequential, tree };
 
+// Threads of a cooperative fold block (sens_chunks, sens_fold): one per map entry up to 256.
+unsigned fold_threads(int ms) { return static_cast<unsigned>(((ms > 256 ? 256 : ms) + 31) / 32 * 32); }
+
 // Launches, on s.stream, the copy of `count` records to the device, the step-map kernel and the
 // reduction of reduce: chunked = chunk kernel, then the fold of the chunk maps into acc after the
 // previous sub-trajectory's fold (event fold_done); sequential = the fold of the per-step maps;
 // tree = the in-block tree levels and the copy of the one resulting map back to s.h_out.
-void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, int ms, int block, Reduce reduce, int chunk, double* acc,
-                cudaEvent_t fold_done) {
+void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, int ms, int block, int sms, Reduce reduce, int chunk,
+                double* acc, cudaEvent_t fold_done) {
   check(cudaEventRecord(s.start, s.stream), "cudaEventRecord");
   const std::size_t rec_bytes = static_cast<std::size_t>(count) * (n + 2) * sizeof(double);
   check(cudaMemcpyAsync(s.d_rec.ptr, s.h_rec.ptr, rec_bytes, cudaMemcpyHostToDevice, s.stream), "cudaMemcpyAsync (records to device)");
@@ -343,8 +348,13 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
   args.records = s.d_rec.ptr;
   args.maps = s.d_maps.ptr;
   void* step_params[] = {&args};
-  const unsigned grid = static_cast<unsigned>((count + block - 1) / block);
-  check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.step), dim3(grid), dim3(static_cast<unsigned>(block)), step_params, 0, s.stream),
+  // One thread per step is latency-bound (docs/gpu.md): spread a sub-trajectory over all SMs with
+  // blocks smaller than `block` when it has fewer than block * SMs steps.
+  const long spread = (count + sms - 1) / sms;
+  const int step_block = static_cast<int>(std::min<long>(block, std::max<long>(32, (spread + 31) / 32 * 32)));
+  const unsigned grid = static_cast<unsigned>((count + step_block - 1) / step_block);
+  check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.step), dim3(grid), dim3(static_cast<unsigned>(step_block)), step_params, 0,
+                         s.stream),
         "cudaLaunchKernel(sens_step_maps)");
   check(cudaEventRecord(s.after_step, s.stream), "cudaEventRecord");
   long long c = count;
@@ -353,9 +363,8 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
   if (reduce == Reduce::chunked) {  // one thread per chunk of `chunk` steps
     void* chunk_params[] = {&c, &chunk, &in, &out};
     const long long nchunks = (c + chunk - 1) / chunk;
-    constexpr int chunk_block = 64;
-    check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.chunks), dim3(static_cast<unsigned>((nchunks + chunk_block - 1) / chunk_block)),
-                           dim3(chunk_block), chunk_params, 0, s.stream),
+    check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.chunks), dim3(static_cast<unsigned>(nchunks)), dim3(fold_threads(ms)),
+                           chunk_params, 0, s.stream),
           "cudaLaunchKernel(sens_chunks)");
     c = nchunks;
     in = out;
@@ -364,8 +373,7 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
   if (reduce != Reduce::tree) {  // fold into acc after the previous sub-trajectory's fold
     check(cudaStreamWaitEvent(s.stream, fold_done, 0), "cudaStreamWaitEvent");
     void* fold_params[] = {&c, &in, &acc};
-    const unsigned fold_threads = static_cast<unsigned>(std::min(1024, ((ms > 256 ? 256 : ms) + 31) / 32 * 32));
-    check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.fold), dim3(1), dim3(fold_threads), fold_params, 0, s.stream),
+    check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.fold), dim3(1), dim3(fold_threads(ms)), fold_params, 0, s.stream),
           "cudaLaunchKernel(sens_fold)");
     check(cudaEventRecord(fold_done, s.stream), "cudaEventRecord");
     check(cudaEventRecord(s.stop, s.stream), "cudaEventRecord");
@@ -412,7 +420,9 @@ std::string_view CudaBackend::description() const {
 
 std::vector<OptionSpec> CudaBackend::options() const {
   return {{"nsub", "0", "steps per sub-trajectory (multiple of 16; 0: the seed's 30720/scale, 7680 for order 1, 15360 for order 2)"},
-          {"block", "256", "threads per block of the step-map and reduction kernels (multiple of 32, <= 1024)"},
+          {"block", "256",
+           "threads per block of the step-map kernel (at most: fewer when a sub-trajectory has fewer than block x SMs steps, so "
+           "that it spreads over every SM) and of the tree reduction (multiple of 32, <= 1024)"},
           {"streams", "3", "CUDA streams, i.e. sub-trajectories in flight (>= 1)"},
           {"reduce", "chunked",
            "chunked: each chunk of `chunk` steps folded in time order by one GPU thread, then the chunk maps folded in time order "
@@ -507,7 +517,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
     if (++filled == nsub) {
       const auto h0 = std::chrono::steady_clock::now();
       Slot& s = ds.slot(cur);
-      launch_sub(mod, s, base_args, filled, n, ms, block, reduce, chunk, ds.acc.ptr, ds.fold_done);
+      launch_sub(mod, s, base_args, filled, n, ms, block, ds.sms, reduce, chunk, ds.acc.ptr, ds.fold_done);
       s.sub = subs++;
       cur = (cur + 1) % streams;
       Slot& next = ds.slot(cur);
@@ -528,7 +538,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   const auto t_end = std::chrono::steady_clock::now();
   if (filled > 0) {
     Slot& s = ds.slot(cur);
-    launch_sub(mod, s, base_args, filled, n, ms, block, reduce, chunk, ds.acc.ptr, ds.fold_done);
+    launch_sub(mod, s, base_args, filled, n, ms, block, ds.sms, reduce, chunk, ds.acc.ptr, ds.fold_done);
     s.sub = subs++;
   }
   for (int k = 0; k < streams; ++k) harvest(ds.slot(k));
