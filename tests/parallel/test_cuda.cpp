@@ -142,6 +142,13 @@ TEST(Cuda, SubTrajectoryBoundaries) {
         }
       }
     }
+    // Short sub-trajectories near the end (tail_nsub), off, one chunk, and longer than nsub.
+    for (const std::string tail : {"0", "16", "64", "4096"}) {
+      p.options = {{"nsub", "2048"}, {"tail_nsub", tail}};
+      expect_same(sens::propagate(*c.dynamics, cuda, p), ref, 1e-11, "order " + std::to_string(order) + " tail_nsub " + tail);
+    }
+    p.options = {{"tail_nsub", "17"}};
+    EXPECT_THROW((void)sens::propagate(*c.dynamics, cuda, p), sens::Error);
     p.tf = 1.0;  // a single step
     p.integrator.initial_step = 1.0;
     p.options = {};

@@ -424,6 +424,9 @@ std::vector<OptionSpec> CudaBackend::options() const {
            "threads per block of the step-map kernel (at most: fewer when a sub-trajectory has fewer than block x SMs steps, so "
            "that it spreads over every SM) and of the tree reduction (multiple of 32, <= 1024)"},
           {"streams", "3", "CUDA streams, i.e. sub-trajectories in flight (>= 1)"},
+          {"tail_nsub", "1024",
+           "steps per sub-trajectory once the rest of the trajectory would fit in one of nsub steps (a multiple of 16; 0: off), "
+           "so that little GPU work is left when the state integration ends"},
           {"reduce", "chunked",
            "chunked: each chunk of `chunk` steps folded in time order by one GPU thread, then the chunk maps folded in time order "
            "(as accurate as sequential, docs/gpu.md); sequential: every per-step map folded in time order by one block (slow tail); "
@@ -444,6 +447,9 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   if (block % 32 != 0)
     throw Error(ErrorKind::invalid_input, fmt::format("backend 'cuda': option block must be a multiple of 32, but {} was given", block));
   const int streams = static_cast<int>(opts.integer("streams", 1, 32));
+  const long tail_nsub = opts.integer("tail_nsub", 0, 1L << 26);
+  if (tail_nsub % 16 != 0)
+    throw Error(ErrorKind::invalid_input, fmt::format("backend 'cuda': option tail_nsub must be a multiple of 16, but {} was given", tail_nsub));
   const int device = static_cast<int>(opts.integer("device", 0, 1023));
   const std::string reduce_name = opts.choice("reduce", {"chunked", "sequential", "tree"});
   const Reduce reduce = reduce_name == "chunked" ? Reduce::chunked : reduce_name == "sequential" ? Reduce::sequential : Reduce::tree;
@@ -503,7 +509,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   };
 
   int cur = 0;
-  long filled = 0, subs = 0;
+  long filled = 0, subs = 0, recorded = 0;
   double* rec = ds.slot(0).h_rec.ptr;
   auto obs = [&](double tj, double hj, const double* xj, const double*) {
     double* q = rec + filled * (n + 2);
@@ -514,7 +520,18 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
       r.mesh_t.push_back(tj);
       r.mesh_h.push_back(hj);
     }
-    if (++filled == nsub) {
+    ++filled;
+    ++recorded;
+    // Near the end (the remaining steps, estimated from the mean step so far, would fit in one
+    // sub-trajectory) hand off every tail_nsub steps instead: the work left after the integration
+    // ends is then one short sub-trajectory's latency. Hand-offs stay at multiples of 16 steps, so
+    // the chunks are the same as `parallel`'s.
+    long limit = nsub;
+    if (tail_nsub > 0 && tail_nsub < nsub) {
+      const double t_next = tj + hj, mean_h = (t_next - p.t0) / static_cast<double>(recorded);
+      if (mean_h != 0.0 && (p.tf - t_next) / mean_h < static_cast<double>(nsub)) limit = tail_nsub;
+    }
+    if (filled >= limit && filled % 16 == 0) {
       const auto h0 = std::chrono::steady_clock::now();
       Slot& s = ds.slot(cur);
       launch_sub(mod, s, base_args, filled, n, ms, block, ds.sms, reduce, chunk, ds.acc.ptr, ds.fold_done);
@@ -559,10 +576,10 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   }
   stepwise::extract_result(n, m, p.order, map.data(), r);
   const double tail_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_end).count();
-  r.diagnostics.push_back(fmt::format("cuda: device {} ({}, sm_{}), reduce {}, chunk {}, nsub {}, block {}, streams {}, {} sub-trajectories, "
+  r.diagnostics.push_back(fmt::format("cuda: device {} ({}, sm_{}), reduce {}, chunk {}, nsub {}, tail_nsub {}, block {}, streams {}, {} sub-trajectories, "
                                       "GPU time {:.3f} ms (step maps {:.3f}, chunks {:.3f}, fold incl. wait {:.3f}), host launch+harvest "
                                       "in the integration {:.3f} ms, tail after the state integration {:.3f} ms, module {} in {:.3f} s",
-                                      device, ds.name, ds.arch, reduce_name, chunk, nsub, block, streams, subs, gpu_ms, step_ms, chunk_ms,
+                                      device, ds.name, ds.arch, reduce_name, chunk, nsub, tail_nsub, block, streams, subs, gpu_ms, step_ms, chunk_ms,
                                       fold_ms, host_ms, tail_ms, mod.from_cache ? "from the disk cache" : "compiled", mod.compile_seconds));
   return r;
 }
