@@ -187,7 +187,8 @@ int main(int argc, char** argv) {
     std::printf("\nsweep at 17 d (state only %.4f s): order, options -> cuda / state, tail ms, GPU step / chunk / fold ms\n", st.seconds);
     const std::vector<std::vector<std::pair<std::string, std::string>>> sweeps = {
         {}, {{"nsub", "4096"}}, {{"nsub", "2048"}}, {{"nsub", "1024"}}, {{"nsub", "2048"}, {"block", "64"}}, {{"nsub", "2048"}, {"block", "32"}},
-        {{"chunk", "8"}}, {{"chunk", "32"}}, {{"reduce", "sequential"}}, {{"streams", "6"}, {"nsub", "2048"}}};
+        {{"chunk", "8"}}, {{"chunk", "32"}}, {{"reduce", "sequential"}}, {{"streams", "6"}, {"nsub", "2048"}},
+        {{"tail_nsub", "0"}}, {{"tail_nsub", "512"}}, {{"tail_nsub", "2048"}}};
     // parallel: how many threads pay off on this host (hardware threads may share cores with the
     // integrating thread).
     for (const char* th : {"4", "8", "12", "15", "16"}) {
