@@ -11,6 +11,20 @@ target_link_libraries(sens_accuracy_study PRIVATE
   sens_backend_impl_dual sens_backend_impl_hyperdual sens_backend_impl_variational
   sens_backend_impl_finite_difference sens_backend_impl_complex_step)
 
+# The quad-precision reference of docs/gpu.md "Accuracy" (GCC's __float128 and libquadmath).
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_LIBRARIES quadmath)
+check_cxx_source_compiles("#include <quadmath.h>\nint main() { __float128 x = 2; return (int)sqrtq(x); }" SENS_HAVE_QUADMATH)
+unset(CMAKE_REQUIRED_LIBRARIES)
+if(SENS_HAVE_QUADMATH)
+  add_executable(sens_fold_accuracy fold_accuracy.cpp)
+  target_link_libraries(sens_fold_accuracy PRIVATE sens_core sens_stepwise sens_flags quadmath)
+  # __float128 is a GNU extension: keep -Wpedantic's complaint about it out of this one program.
+  target_compile_options(sens_fold_accuracy PRIVATE -Wno-pedantic)
+else()
+  message(STATUS "sens: no __float128 / libquadmath; sens_fold_accuracy is not built")
+endif()
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(sens_propagation_bench propagation_bench.cpp)

@@ -178,7 +178,7 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
               << rel_diff(rs.stm, ref.stm) << " stt " << (order == 2 ? rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm "
               << rel_diff(rt.stm, ref.stm) << " stt " << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
     for (const auto& d : rc.diagnostics) std::cout << "[ diag ] " << d << "\n";
-    // The target is 1e-12; `dual` itself is 1.4e-11 from an 80-bit reference on this mesh
+    // The target is 1e-12; `dual` itself is 4.7e-12 from a quad-precision product on this mesh
     // (docs/gpu.md, "Accuracy"), so the agreement is bounded by the two methods' own rounding.
     expect_same(rc, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, order " + std::to_string(order));
     // The GPU's chunk and fold kernels do the CPU's arithmetic entry by entry, and the default

@@ -110,11 +110,12 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
               << stt_diff(rp) << "; sequential: stm " << rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm "
               << rel_diff(rt.stm, ref.stm) << " stt " << stt_diff(rt) << "\n";
     expect_same(rs, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, sequential, order " + std::to_string(order));
-    // The target is 1e-12. Against an 80-bit reference on the same mesh `dual` itself is
-    // 1.4e-11 off and the sequential fold 5.5e-12 (docs/gpu.md, "Accuracy"), so agreement between
-    // the two is bounded by their own rounding: 2.3e-12 (STM) and 1.4e-11 (STT) measured. The
-    // balanced tree loses three more digits on this orbit (8e-9, 1e-6).
-    expect_same(rp, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, sequential, order " + std::to_string(order));
+    // The target is 1e-12. Against a quad-precision product of the same discrete map
+    // (bench/fold_accuracy.cpp) `dual` itself is 4.7e-12 off, the 16-step chunks 1.9e-12 and the
+    // plain fold 6.9e-12, so agreement between them is bounded by their own rounding: 6.2e-12 /
+    // 2.3e-12 (STM) and 4.1e-11 / 1.4e-11 (STT) measured. The balanced tree loses three more
+    // digits on this orbit (8e-9, 1e-6).
+    expect_same(rp, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, chunked, order " + std::to_string(order));
     expect_same(rt, ref, order == 1 ? 2e-8 : 5e-6, "100 revolutions, tree, order " + std::to_string(order));
   }
 }
