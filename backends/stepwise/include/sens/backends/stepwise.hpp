@@ -93,13 +93,38 @@ SENS_HD inline void fold(S& sum, const S* k, int n, int i) {
   }
 }
 
+// Doubles in S when S is a plain array of doubles on which the stage combinations (double * S,
+// S + S) act part by part with exactly the double operations (Dual, HyperDual), else 0: the
+// combinations then run on the flat double array (the same bits, one tight loop instead of a loop
+// over small structs and their temporaries; rk87_flat_width in rk87.hpp does the same on the host,
+// with standard type traits that NVRTC lacks).
+template <class S>
+struct FlatWidth {
+  static constexpr int value = 0;
+};
+template <int N>
+struct FlatWidth<Dual<N>> {
+  static constexpr int value = 1 + N;
+  static_assert(sizeof(Dual<N>) == value * sizeof(double), "Dual<N> must be a plain array of doubles");
+};
+template <int N>
+struct FlatWidth<HyperDual<N>> {
+  static constexpr int value = 1 + N + N * (N + 1) / 2;
+  static_assert(sizeof(HyperDual<N>) == value * sizeof(double), "HyperDual<N> must be a plain array of doubles");
+};
+
 // y_i = x_i + h * sum_q w_q k_{c_q, i} over the nonzero entries of row R.
 template <int R, class S>
 SENS_HD inline void combine(int n, double h, const S* x, const S* k, S* y) {
-  for (int i = 0; i < n; ++i) {
-    S sum;
-    fold<R, 0>(sum, k, n, i);
-    y[i] = x[i] + h * sum;
+  constexpr int width = FlatWidth<S>::value;
+  if constexpr (width > 0) {
+    combine<R>(n * width, h, reinterpret_cast<const double*>(x), reinterpret_cast<const double*>(k), reinterpret_cast<double*>(y));
+  } else {
+    for (int i = 0; i < n; ++i) {
+      S sum;
+      fold<R, 0>(sum, k, n, i);
+      y[i] = x[i] + h * sum;
+    }
   }
 }
 
@@ -133,10 +158,21 @@ template <class S, class F>
 SENS_HD inline void rk87_take_step_increment(F& f, int n, double t, double h, const S* x, const S* u, S* dx, S* k, S* y) {
   f(t, x, u, k);
   detail::stages<1>(f, n, t, h, x, u, k, y);
-  for (int i = 0; i < n; ++i) {
-    S sum;
-    detail::fold<13, 0>(sum, k, n, i);
-    dx[i] = h * sum;
+  constexpr int width = detail::FlatWidth<S>::value;
+  if constexpr (width > 0) {
+    const double* kf = reinterpret_cast<const double*>(k);
+    double* df = reinterpret_cast<double*>(dx);
+    for (int i = 0; i < n * width; ++i) {
+      double sum;
+      detail::fold<13, 0>(sum, kf, n * width, i);
+      df[i] = h * sum;
+    }
+  } else {
+    for (int i = 0; i < n; ++i) {
+      S sum;
+      detail::fold<13, 0>(sum, k, n, i);
+      dx[i] = h * sum;
+    }
   }
 }
 
