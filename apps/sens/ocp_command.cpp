@@ -29,6 +29,7 @@ struct OcpCommand {
   std::string jacobian = "dual";
   std::string hessian = "exact";
   std::string warm_start;
+  std::string warm_start_multipliers = "on";
   std::vector<std::string> ipopt;
   std::string json;
   std::string plots;
@@ -46,6 +47,9 @@ std::shared_ptr<OcpCommand> add_ocp_command(CLI::App& app) {
   s->add_option("--jacobian", cmd->jacobian, "dual | cd3 | cd5 | cd7 | complex-step (default dual)");
   s->add_option("--hessian", cmd->hessian, "exact (hyper-dual numbers) | lbfgs (IPOPT's quasi-Newton) (default exact)");
   s->add_option("--warm-start", cmd->warm_start, "start from a solution written by --json (any node count)");
+  s->add_option("--warm-start-multipliers", cmd->warm_start_multipliers,
+                "with --warm-start: also interpolate the file's multipliers and start IPOPT primal-dual, on | off "
+                "(default on; off: the primal point only)");
   s->add_option("--ipopt", cmd->ipopt, "IPOPT option KEY=VALUE (repeatable), e.g. print_level=5");
   s->add_option("--json", cmd->json, "write the solution as JSON to PATH, or - for standard output");
   s->add_option("--plots", cmd->plots, "write PNG plots (gnuplot) of states, controls, ground track and discrepancy to DIR");
@@ -105,6 +109,23 @@ ocp::OcpSolution read_solution(const std::string& file, const ocp::OcpProblem& p
   }
   s.states = flatten(j.at("states"), s.state_dim, "states", file);
   s.controls = flatten(j.at("controls"), s.control_dim, "controls", file);
+  // Multipliers (optional; a file without them gives a primal warm start).
+  if (j.contains("costates") && j.contains("multipliers")) {
+    const json& m = j.at("multipliers");
+    const int ng = static_cast<int>(problem.path.size());
+    s.costates = flatten(j.at("costates"), s.state_dim, "costates", file);
+    if (ng > 0) s.path_multipliers = flatten(m.at("path"), ng, "multipliers.path", file);
+    s.state_bound_lo = flatten(m.at("state_lower"), s.state_dim, "multipliers.state_lower", file);
+    s.state_bound_hi = flatten(m.at("state_upper"), s.state_dim, "multipliers.state_upper", file);
+    s.control_bound_lo = flatten(m.at("control_lower"), s.control_dim, "multipliers.control_lower", file);
+    s.control_bound_hi = flatten(m.at("control_upper"), s.control_dim, "multipliers.control_upper", file);
+    s.tf_bound_lo = m.value("tf_lower", 0.0);
+    s.tf_bound_hi = m.value("tf_upper", 0.0);
+    s.converged = j.value("converged", false);
+    if (!s.has_multipliers(ng)) {
+      throw Error(ErrorKind::invalid_input, "--warm-start " + file + ": the multipliers do not match 'nodes'");
+    }
+  }
   s.build_interpolants();
   return s;
 }
@@ -197,7 +218,12 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
   if (cmd.heating_limit != "on" && cmd.heating_limit != "off") {
     throw Error(ErrorKind::invalid_input, "--heating-limit: '" + cmd.heating_limit + "' is not accepted; accepted: on, off");
   }
+  if (cmd.warm_start_multipliers != "on" && cmd.warm_start_multipliers != "off") {
+    throw Error(ErrorKind::invalid_input,
+                "--warm-start-multipliers: '" + cmd.warm_start_multipliers + "' is not accepted; accepted: on, off");
+  }
   ocp::SolveOptions opt;
+  opt.warm_start_multipliers = cmd.warm_start_multipliers == "on";
   opt.jacobian = ocp::parse_jacobian_scheme(cmd.jacobian);
   opt.hessian = ocp::parse_hessian_mode(cmd.hessian);
   for (const auto& kv : cmd.ipopt) {
@@ -214,6 +240,7 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
     coarse = read_solution(cmd.warm_start, problem);
     opt.warm_start = &coarse;
   }
+  ocp::retain_freed_memory();  // MUMPS re-allocates its workspace at every factorisation (solver.hpp)
   const ocp::OcpSolution sol = ocp::solve(problem, cmd.nodes, opt);
   const int n = sol.nodes, ns = sol.state_dim, nc = sol.control_dim;
   ocp::Discrepancy disc;
@@ -246,7 +273,15 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
               {"t", sol.t},
               {"states", rows(sol.states, n + 1, ns)},
               {"controls", rows(sol.controls, n + 1, nc)},
-              {"costates", rows(sol.costates, n + 1, ns)}};
+              {"costates", rows(sol.costates, n + 1, ns)},
+              {"multipliers",
+               {{"path", rows(sol.path_multipliers, n, static_cast<int>(problem.path.size()))},
+                {"state_lower", rows(sol.state_bound_lo, n + 1, ns)},
+                {"state_upper", rows(sol.state_bound_hi, n + 1, ns)},
+                {"control_lower", rows(sol.control_bound_lo, n + 1, nc)},
+                {"control_upper", rows(sol.control_bound_hi, n + 1, nc)},
+                {"tf_lower", sol.tf_bound_lo},
+                {"tf_upper", sol.tf_bound_hi}}}};
     write_output(cmd.json, j.dump(1) + "\n");
   }
   std::ostream& out = cmd.json == "-" ? std::cerr : std::cout;

@@ -74,6 +74,25 @@ std::string cell_num(double v) {
   return fmt::format("{:.4g}", v);
 }
 
+// The BLAS libraries mapped into this process (from /proc/self/maps), e.g. OpenBLAS or the
+// reference libblas.so.3, for the record.
+std::string blas_in_use() {
+  std::ifstream maps("/proc/self/maps");
+  std::vector<std::string> found;
+  for (std::string line; std::getline(maps, line);) {
+    const auto slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string path = line.substr(slash);
+    if (path.find("blas") == std::string::npos) continue;
+    bool seen = false;
+    for (const auto& f : found) seen = seen || f == path;
+    if (!seen) found.push_back(path);
+  }
+  std::string out;
+  for (const auto& f : found) out += (out.empty() ? "" : ", ") + f;
+  return out.empty() ? "unknown" : out;
+}
+
 void write_markdown(const std::string& path, const std::vector<Record>& recs, const std::vector<std::string>& problems,
                     const std::vector<int>& nodes, const std::vector<Row>& rows) {
   std::ofstream md(path);
@@ -81,7 +100,10 @@ void write_markdown(const std::string& path, const std::vector<Record>& recs, co
      << "Produced by `bench/ocp/run_tables.sh` (see bench/ocp/README.md). Discrepancy: |propagated - optimised| of "
         "the first state at the nodes (shuttle: altitude h in ft; orbit raising: radius r in LU), the controls' "
         "interpolant propagated with RK8(7)13M. CPU: process CPU seconds of the IPOPT solve. 100 nodes start cold, "
-        "200 and 300 from the row's 100-node solution. A cell marked * did not converge (IPOPT's status in the CSV).\n\n";
+        "200 and 300 from the row's 100-node solution: primal-dual (multipliers interpolated too) when that solution "
+        "converged, primal only when it did not (docs/ocp.md, \"Warm start\"). A cell marked * did not converge "
+        "(IPOPT's status in the CSV).\n\nBLAS in use: "
+     << blas_in_use() << ".\n\n";
   for (const auto& p : problems) {
     md << "## " << p << "\n\n| scheme |";
     for (int n : nodes) md << " " << n << ": mean | max | iter | CPU s |";
@@ -157,6 +179,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  ocp::retain_freed_memory();  // MUMPS re-allocates its workspace at every factorisation (solver.hpp)
   try {
     const Registry reg;
     std::vector<Record> recs;

@@ -20,6 +20,15 @@ void OcpSolution::build_interpolants() {
   m_control_nodes.assign(controls.begin() + control_dim, controls.end());
 }
 
+bool OcpSolution::has_multipliers(int path_dim) const {
+  const auto n = static_cast<std::size_t>(nodes);
+  const auto xs = (n + 1) * static_cast<std::size_t>(state_dim);
+  const auto us = (n + 1) * static_cast<std::size_t>(control_dim);
+  return nodes > 0 && costates.size() == xs && path_multipliers.size() == n * static_cast<std::size_t>(path_dim) &&
+         state_bound_lo.size() == xs && state_bound_hi.size() == xs && control_bound_lo.size() == us &&
+         control_bound_hi.size() == us;
+}
+
 void OcpSolution::state_at(double time, double* x) const {
   m_state_interp.evaluate(tau_of(time), states, state_dim, state_dim, x);
 }

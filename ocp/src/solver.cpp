@@ -13,6 +13,10 @@
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <sens/error.hpp>
 
 SENS_BEGIN_NAMESPACE
@@ -68,8 +72,9 @@ bool all_finite(const double* v, int n) {
 
 class OcpTnlp final : public Ipopt::TNLP {
  public:
-  OcpTnlp(const Transcription& tr, std::vector<double> start, bool exact_hessian, bool scale)
-      : m_tr(tr), m_start(std::move(start)), m_exact(exact_hessian), m_scale(scale) {}
+  OcpTnlp(const Transcription& tr, WarmStartIterate start, bool exact_hessian, bool scale)
+      : m_tr(tr), m_start(std::move(start.z)), m_start_zl(std::move(start.z_lo)), m_start_zu(std::move(start.z_hi)),
+        m_start_lambda(std::move(start.lambda)), m_exact(exact_hessian), m_scale(scale) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
     n = m_tr.num_variables();
@@ -91,10 +96,16 @@ class OcpTnlp final : public Ipopt::TNLP {
     }
     return true;
   }
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index, bool init_lambda,
-                          Number*) override {
-    if (init_z || init_lambda) return false;
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u, Index m,
+                          bool init_lambda, Number* lambda) override {
+    if (init_z && m_start_zl.size() != static_cast<std::size_t>(n)) return false;
+    if (init_lambda && m_start_lambda.size() != static_cast<std::size_t>(m)) return false;
     if (init_x) std::copy(m_start.begin(), m_start.begin() + n, x);
+    if (init_z) {
+      std::copy(m_start_zl.begin(), m_start_zl.end(), z_l);
+      std::copy(m_start_zu.begin(), m_start_zu.end(), z_u);
+    }
+    if (init_lambda) std::copy(m_start_lambda.begin(), m_start_lambda.end(), lambda);
     return true;
   }
   bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n, Number* x_scaling,
@@ -148,22 +159,24 @@ class OcpTnlp final : public Ipopt::TNLP {
     m_iterations = iter;
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index m,
-                         const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_l, const Number* z_u,
+                         Index m, const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     m_status = status;
     m_x.assign(x, x + n);
+    m_zl.assign(z_l, z_l + n);
+    m_zu.assign(z_u, z_u + n);
     m_lambda.assign(lambda, lambda + m);
     m_obj = obj;
     m_finalized = true;
   }
 
   const Transcription& m_tr;
-  std::vector<double> m_start;
+  std::vector<double> m_start, m_start_zl, m_start_zu, m_start_lambda;
   bool m_exact, m_scale;
   Index m_iterations = 0;
   Ipopt::SolverReturn m_status = Ipopt::UNASSIGNED;
-  std::vector<double> m_x, m_lambda;
+  std::vector<double> m_x, m_zl, m_zu, m_lambda;
   double m_obj = 0.0;
   bool m_finalized = false;
 };
@@ -202,7 +215,47 @@ void set_option(Ipopt::IpoptApplication& app, const std::string& key, const std:
   }
 }
 
+// Piecewise-linear interpolation over the ascending points p (constant beyond the ends) of the
+// values v[k * stride + c], c = 0..dim-1, at x. Used for the multipliers of inequalities and
+// bounds: they are >= 0 and vanish off their active arcs, where a polynomial would ring and change
+// sign; a linear interpolant keeps them >= 0.
+void linear_at(const std::vector<double>& p, const double* v, int dim, int stride, double x, double* out) {
+  const auto m = static_cast<std::ptrdiff_t>(p.size());
+  const auto hi = std::upper_bound(p.begin(), p.end(), x) - p.begin();
+  if (hi == 0 || hi == m) {
+    const std::ptrdiff_t k = hi == 0 ? 0 : m - 1;
+    for (int c = 0; c < dim; ++c) out[c] = v[k * stride + c];
+    return;
+  }
+  const std::ptrdiff_t lo = hi - 1;
+  const double a = (x - p[lo]) / (p[hi] - p[lo]);
+  for (int c = 0; c < dim; ++c) out[c] = (1.0 - a) * v[lo * stride + c] + a * v[hi * stride + c];
+}
+
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> warm_start_ipopt_defaults() {
+  // The interpolated point is close to the optimum and its multipliers are consistent with it, so
+  // IPOPT should move it into the interior only a little. IPOPT's warm-start pushes (1e-3 of the
+  // scaled distance to each bound, and multipliers >= 1e-3) undo much of it: shuttle, 300 nodes
+  // from 100, 19 iterations with 1e-3, 13 with 1e-4, 7 with 1e-5, 7 with 3e-6, 8 with 1e-6, 11
+  // with 1e-7 (docs/ocp.md, "Warm start"). mu_init only matters for the monotone barrier strategy
+  // (the quasi-Newton default); with the exact Hessian's adaptive strategy the barrier parameter
+  // follows the start's complementarity.
+  return {{"warm_start_init_point", "yes"},
+          {"warm_start_bound_push", "1e-5"},
+          {"warm_start_slack_bound_push", "1e-5"},
+          {"warm_start_mult_bound_push", "1e-5"},
+          {"mu_init", "1e-6"}};
+}
+
+void retain_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_MAX, 0);                  // no mmap'ed blocks: everything from the heap
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);      // keep up to 1 GiB of freed heap top instead of trimming
+  mallopt(M_TOP_PAD, 64 << 20);            // grow the heap in 64 MiB steps
+#endif
+}
 
 std::vector<double> warm_start_point(const Transcription& tr, const OcpSolution& coarse) {
   const int ns = tr.state_dim(), nc = tr.control_dim(), n = tr.nodes();
@@ -229,9 +282,98 @@ std::vector<double> warm_start_point(const Transcription& tr, const OcpSolution&
   return z;
 }
 
+// Multipliers. With IPOPT's Lagrangian J + Lambda^T F + nu^T G - z_L^T z + z_U^T z, the
+// transcription's sums are quadratures of the continuous Lagrangian's integrals:
+//   int lambda^T (x' - f) dt  ~  sum_i w_i k_t lambda_i^T (sum_j D~_ij X_j / k_t - f_i) = sum_i w_i lambda_i^T F_i,
+//   int mu^T g dt             ~  sum_i k_t w_i mu_i^T G_i,
+// so the NLP multipliers are samples of continuous multipliers times the quadrature weights:
+// Lambda_i = -w_i lambda(t_i) (the costate, sign as in OcpSolution), nu_i = k_t w_i mu(t_i), and
+// the same for the bound multipliers of the states and controls at the collocation points (a box
+// on x(t) or u(t) is a path constraint). Interpolating the raw multipliers would carry the coarse
+// weights to the new nodes (at 100 -> 300 nodes a factor ~3 in the interior, ~9 at tf); instead the
+// continuous densities are interpolated and multiplied by the new weights: the costate by the
+// degree n - 1 Lagrange interpolant on the collocation points (it is smooth, as the controls), the
+// path and bound densities piecewise linearly (they are >= 0 and vanish off their arcs). Point
+// multipliers are copied: the bounds of X_0 (initial conditions), those of X_n where the final
+// box is tighter than the path box (final conditions), and those of tf.
+WarmStartIterate warm_start_iterate(const Transcription& tr, const OcpSolution& coarse, bool multipliers) {
+  WarmStartIterate it;
+  it.z = warm_start_point(tr, coarse);
+  const OcpProblem& p = tr.problem();
+  const int ns = tr.state_dim(), nc = tr.control_dim(), ng = tr.path_dim(), n = tr.nodes(), nk = coarse.nodes;
+  if (!multipliers || !coarse.has_multipliers(ng)) return it;
+  const FlippedRadau coarse_lgr = flipped_radau(nk);
+  const FlippedRadau& lgr = tr.radau();
+  const double kt_coarse = 0.5 * (coarse.tf - coarse.t0);
+  const double kt = 0.5 * (tr.final_time(it.z.data()) - p.t0);
+  // Coarse collocation points and the densities there (row k - 1 for node k = 1..nk).
+  const std::vector<double> pts(coarse.tau.begin() + 1, coarse.tau.end());
+  std::vector<double> mu(static_cast<std::size_t>(nk) * std::max(ng, 1), 0.0);
+  std::vector<double> xlo(static_cast<std::size_t>(nk) * ns), xhi(xlo.size());
+  std::vector<double> ulo(static_cast<std::size_t>(nk) * std::max(nc, 1), 0.0), uhi(ulo.size(), 0.0);
+  for (int k = 1; k <= nk; ++k) {
+    const double d = 1.0 / (kt_coarse * coarse_lgr.weights[k - 1]);
+    for (int g = 0; g < ng; ++g) mu[(k - 1) * ng + g] = d * coarse.path_multipliers[(k - 1) * ng + g];
+    for (int s = 0; s < ns; ++s) {
+      xlo[(k - 1) * ns + s] = d * coarse.state_bound_lo[k * ns + s];
+      xhi[(k - 1) * ns + s] = d * coarse.state_bound_hi[k * ns + s];
+    }
+    for (int c = 0; c < nc; ++c) {
+      ulo[(k - 1) * nc + c] = d * coarse.control_bound_lo[k * nc + c];
+      uhi[(k - 1) * nc + c] = d * coarse.control_bound_hi[k * nc + c];
+    }
+  }
+  const BarycentricInterpolant costate_interp(pts);
+  const std::span<const double> costates(coarse.costates.data() + ns, static_cast<std::size_t>(nk) * ns);
+
+  it.lambda.assign(tr.num_constraints(), 0.0);
+  it.z_lo.assign(tr.num_variables(), 0.0);
+  it.z_hi.assign(tr.num_variables(), 0.0);
+  std::vector<double> buf(std::max({ns, nc, ng, 1}));
+  for (int s = 0; s < ns; ++s) {
+    it.z_lo[tr.index_x(0, s)] = coarse.state_bound_lo[s];
+    it.z_hi[tr.index_x(0, s)] = coarse.state_bound_hi[s];
+  }
+  for (int i = 1; i <= n; ++i) {
+    const double tau = lgr.tau[i], w = lgr.weights[i - 1];
+    costate_interp.evaluate(tau, costates, ns, ns, buf.data());
+    for (int s = 0; s < ns; ++s) it.lambda[tr.row_f(i, s)] = -w * buf[s];
+    if (ng > 0) {
+      linear_at(pts, mu.data(), ng, ng, tau, buf.data());
+      for (int g = 0; g < ng; ++g) it.lambda[tr.row_g(i, g)] = kt * w * buf[g];
+    }
+    linear_at(pts, xlo.data(), ns, ns, tau, buf.data());
+    for (int s = 0; s < ns; ++s) it.z_lo[tr.index_x(i, s)] = kt * w * buf[s];
+    linear_at(pts, xhi.data(), ns, ns, tau, buf.data());
+    for (int s = 0; s < ns; ++s) it.z_hi[tr.index_x(i, s)] = kt * w * buf[s];
+    if (nc > 0) {
+      linear_at(pts, ulo.data(), nc, nc, tau, buf.data());
+      for (int c = 0; c < nc; ++c) it.z_lo[tr.index_u(i, c)] = kt * w * buf[c];
+      linear_at(pts, uhi.data(), nc, nc, tau, buf.data());
+      for (int c = 0; c < nc; ++c) it.z_hi[tr.index_u(i, c)] = kt * w * buf[c];
+    }
+  }
+  for (int s = 0; s < ns; ++s) {  // final conditions: point multipliers
+    if (p.xf_lo[s] > p.x_lo[s]) it.z_lo[tr.index_x(n, s)] = coarse.state_bound_lo[nk * ns + s];
+    if (p.xf_hi[s] < p.x_hi[s]) it.z_hi[tr.index_x(n, s)] = coarse.state_bound_hi[nk * ns + s];
+  }
+  if (tr.index_tf() >= 0) {
+    it.z_lo[tr.index_tf()] = coarse.tf_bound_lo;
+    it.z_hi[tr.index_tf()] = coarse.tf_bound_hi;
+  }
+  return it;
+}
+
 OcpSolution solve(const OcpProblem& problem, int nodes, const SolveOptions& options) {
   Transcription tr(problem, nodes, options.jacobian);
-  std::vector<double> start = options.warm_start ? warm_start_point(tr, *options.warm_start) : tr.cold_start();
+  WarmStartIterate start;
+  if (options.warm_start) {
+    // The multipliers of a solve that stopped early (e.g. at a CPU cap) are not an optimum's.
+    const OcpSolution& coarse = *options.warm_start;
+    start = warm_start_iterate(tr, coarse, options.warm_start_multipliers && coarse.converged);
+  } else {
+    start.z = tr.cold_start();
+  }
   const bool exact = options.hessian == HessianMode::exact;
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -245,11 +387,15 @@ OcpSolution solve(const OcpProblem& problem, int nodes, const SolveOptions& opti
   opts.SetIntegerValue("mumps_mem_percent", 100);
   // Approximate minimum degree ordering: on these KKT matrices (dense fronts from D~) it gave the
   // cheapest factorisations (shuttle, 100 nodes: 5.2 s instead of 8.1 s with MUMPS' automatic
-  // choice, reference BLAS); no difference at 300 nodes.
+  // choice, reference BLAS). At 300 nodes (OpenBLAS, primal-dual warm start, 7 iterations) AMD,
+  // AMF, METIS and the automatic choice were within the run-to-run noise (3.0-3.7 s each);
+  // IPOPT's default mumps_permuting_scaling = 7 matters far more (0: 14.6 s instead of 3.6 s).
   opts.SetIntegerValue("mumps_pivot_order", 0);
   opts.SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
   if (exact) opts.SetStringValue("mu_strategy", "adaptive");
   if (options.automatic_scaling) opts.SetStringValue("nlp_scaling_method", "user-scaling");
+  if (start.has_multipliers())
+    for (const auto& [k, v] : warm_start_ipopt_defaults()) set_option(*app, k, v);
   for (const auto& [k, v] : options.ipopt) set_option(*app, k, v);
 
   const double cpu0 = cpu_now();
@@ -293,10 +439,28 @@ OcpSolution solve(const OcpProblem& problem, int nodes, const SolveOptions& opti
   sol.controls.assign(static_cast<std::size_t>(n + 1) * nc, 0.0);
   sol.costates.assign(static_cast<std::size_t>(n + 1) * ns, 0.0);
   sol.path_multipliers.assign(static_cast<std::size_t>(n) * tr.path_dim(), 0.0);
+  sol.state_bound_lo.assign(static_cast<std::size_t>(n + 1) * ns, 0.0);
+  sol.state_bound_hi.assign(static_cast<std::size_t>(n + 1) * ns, 0.0);
+  sol.control_bound_lo.assign(static_cast<std::size_t>(n + 1) * nc, 0.0);
+  sol.control_bound_hi.assign(static_cast<std::size_t>(n + 1) * nc, 0.0);
+  const double* zl = nlp->m_zl.data();
+  const double* zu = nlp->m_zu.data();
+  if (tr.index_tf() >= 0) {
+    sol.tf_bound_lo = zl[tr.index_tf()];
+    sol.tf_bound_hi = zu[tr.index_tf()];
+  }
   for (int i = 0; i <= n; ++i) {
-    for (int s = 0; s < ns; ++s) sol.states[i * ns + s] = z[tr.index_x(i, s)];
+    for (int s = 0; s < ns; ++s) {
+      sol.states[i * ns + s] = z[tr.index_x(i, s)];
+      sol.state_bound_lo[i * ns + s] = zl[tr.index_x(i, s)];
+      sol.state_bound_hi[i * ns + s] = zu[tr.index_x(i, s)];
+    }
     if (i > 0) {
-      for (int c = 0; c < nc; ++c) sol.controls[i * nc + c] = z[tr.index_u(i, c)];
+      for (int c = 0; c < nc; ++c) {
+        sol.controls[i * nc + c] = z[tr.index_u(i, c)];
+        sol.control_bound_lo[i * nc + c] = zl[tr.index_u(i, c)];
+        sol.control_bound_hi[i * nc + c] = zu[tr.index_u(i, c)];
+      }
       for (int s = 0; s < ns; ++s) sol.costates[i * ns + s] = -lam[tr.row_f(i, s)] / lgr.weights[i - 1];
       for (int g = 0; g < tr.path_dim(); ++g) sol.path_multipliers[(i - 1) * tr.path_dim() + g] = lam[tr.row_g(i, g)];
     }

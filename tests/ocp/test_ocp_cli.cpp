@@ -66,6 +66,23 @@ TEST(OcpCli, SolvesWritesJsonAndWarmStartsFromIt) {
   EXPECT_NEAR(k["objective"].get<double>(), -0.31933103767, 1e-6);
   EXPECT_EQ(k["jacobian"], "complex-step");
   EXPECT_EQ(k["hessian"], "lbfgs");
+  // The multipliers written to the JSON are read back: a primal-dual warm start (exact Hessian)
+  // needs a few iterations, a primal-only one more.
+  ASSERT_TRUE(j.contains("multipliers"));
+  for (const char* key :
+       {"path", "state_lower", "state_upper", "control_lower", "control_upper", "tf_lower", "tf_upper"})
+    EXPECT_TRUE(j["multipliers"].contains(key)) << key;
+  const std::string dual = (dir / "dual.json").string(), primal = (dir / "primal.json").string();
+  ASSERT_EQ(
+      run({"ocp", "solve", "--problem", "orbit_raising", "--nodes", "36", "--warm-start", coarse, "--json", dual}), 0);
+  ASSERT_EQ(run({"ocp", "solve", "--problem", "orbit_raising", "--nodes", "36", "--warm-start", coarse,
+                 "--warm-start-multipliers", "off", "--json", primal}),
+            0);
+  nlohmann::json d, p;
+  std::ifstream(dual) >> d;
+  std::ifstream(primal) >> p;
+  EXPECT_NEAR(d["objective"].get<double>(), -0.31933103767, 1e-6);
+  EXPECT_LT(d["iterations"].get<int>(), p["iterations"].get<int>());
   std::filesystem::remove_all(dir);
 }
 
@@ -84,6 +101,8 @@ TEST(OcpCli, RefusesBadInputSayingWhatIsAccepted) {
             "unknown Hessian mode 'bfgs'; accepted: exact, lbfgs");
   EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--heating-limit", "maybe"}),
             "--heating-limit: 'maybe' is not accepted; accepted: on, off");
+  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--warm-start-multipliers", "yes"}),
+            "--warm-start-multipliers: 'yes' is not accepted; accepted: on, off");
   EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--ipopt", "tol"}),
             "--ipopt 'tol': expected KEY=VALUE, e.g. print_level=5");
   EXPECT_EQ(error_of({"ocp", "solve", "--problem", "orbit_raising", "--nodes", "10", "--ipopt", "no_such=1"}),

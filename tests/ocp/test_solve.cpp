@@ -9,6 +9,7 @@
 // IPOPT options are passed through.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <vector>
@@ -143,6 +144,62 @@ TEST(OrbitRaising, WarmStartFromACoarserSolution) {
   EXPECT_NEAR(fine.objective, coarse.objective, 1e-5);
   // The interpolated start already satisfies the dynamics closely: a handful of iterations.
   EXPECT_LE(fine.iterations, 10);
+}
+
+// The multipliers carried by a warm start are the coarse solution's continuous multipliers (the
+// costate -Lambda_i / w_i) re-sampled at the new nodes and multiplied by the new quadrature weights:
+// the interpolated defect multipliers, divided by the new weights, must be close to the costates
+// the fine solve converges to (interpolating the raw Lambda_i instead would be ~3 times off at
+// 20 -> 60 nodes), and onto the same nodes the warm start must return the multipliers exactly.
+TEST(OrbitRaising, WarmStartMultipliersAreWeightNormalised) {
+  const auto problem = orbit_raising_problem(ocp_test::orbit_raising_dynamics());
+  const OcpSolution coarse = solve(problem, 20);
+  ASSERT_TRUE(coarse.converged);
+  ASSERT_TRUE(coarse.has_multipliers(0));
+  SolveOptions o;
+  o.warm_start = &coarse;
+  const OcpSolution fine = solve(problem, 60, o);
+  ASSERT_TRUE(fine.converged) << fine.status;
+  const Transcription tr(problem, 60);
+  const WarmStartIterate it = warm_start_iterate(tr, coarse);
+  ASSERT_TRUE(it.has_multipliers());
+  double worst = 0.0, scale = 0.0;
+  for (int i = 1; i <= 60; ++i)
+    for (int s = 0; s < 4; ++s) {
+      const double start = -it.lambda[tr.row_f(i, s)] / tr.radau().weights[i - 1];
+      worst = std::max(worst, std::fabs(start - fine.costates[i * 4 + s]));
+      scale = std::max(scale, std::fabs(fine.costates[i * 4 + s]));
+    }
+  EXPECT_LT(worst, 1e-3 * scale);
+  // Same node count: the multipliers come back unchanged.
+  const Transcription same(problem, 20);
+  const WarmStartIterate back = warm_start_iterate(same, coarse);
+  for (int i = 1; i <= 20; ++i)
+    for (int s = 0; s < 4; ++s)
+      EXPECT_NEAR(-back.lambda[same.row_f(i, s)] / same.radau().weights[i - 1], coarse.costates[i * 4 + s],
+                  1e-12 * scale);
+  // Without the multipliers only the primal point is returned.
+  EXPECT_FALSE(warm_start_iterate(tr, coarse, false).has_multipliers());
+}
+
+// A primal-dual warm start (multipliers interpolated, warm_start_init_point) converges in far fewer
+// iterations than a primal-only one and a cold start: shuttle with the heating limit active,
+// 40 nodes -> 120 (measured: 8 iterations primal-dual, 17 primal only, 36 cold).
+TEST(Shuttle, PrimalDualWarmStartNeedsFewIterations) {
+  const auto problem = shuttle_problem(ocp_test::shuttle_dynamics(), true);
+  const OcpSolution coarse = solve(problem, 40);
+  ASSERT_TRUE(coarse.converged) << coarse.status;
+  SolveOptions o;
+  o.warm_start = &coarse;
+  const OcpSolution dual = solve(problem, 120, o);
+  o.warm_start_multipliers = false;
+  const OcpSolution primal = solve(problem, 120, o);
+  ASSERT_TRUE(dual.converged) << dual.status;
+  ASSERT_TRUE(primal.converged) << primal.status;
+  EXPECT_NEAR(dual.objective, primal.objective, 1e-6);
+  EXPECT_NEAR(dual.objective, 30.6255, 0.02);
+  EXPECT_LE(dual.iterations, 12);
+  EXPECT_LE(dual.iterations + 5, primal.iterations);
 }
 
 TEST(OrbitRaising, QuasiNewtonAndEverySchemeReachTheSameOptimum) {

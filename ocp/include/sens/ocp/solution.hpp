@@ -34,7 +34,14 @@ struct OcpSolution {
   std::vector<double> states;    // (n + 1) x ns, row-major
   std::vector<double> controls;  // (n + 1) x nc; row 0 extrapolated (not an NLP variable)
   std::vector<double> costates;  // (n + 1) x ns; row 0 extrapolated
-  std::vector<double> path_multipliers;  // n x (number of path constraints)
+  std::vector<double> path_multipliers;  // n x (number of path constraints), IPOPT's (unnormalised)
+  // IPOPT's bound multipliers z_L, z_U (>= 0) at the solution, for warm starts (docs/ocp.md, "Warm
+  // start"): states (n + 1) x ns, controls (n + 1) x nc (row 0 unused, 0), tf. Empty when unknown
+  // (e.g. a solution read from a file without them); has_multipliers() says whether costates, path
+  // and bound multipliers are all present with consistent sizes.
+  std::vector<double> state_bound_lo, state_bound_hi, control_bound_lo, control_bound_hi;
+  double tf_bound_lo = 0.0, tf_bound_hi = 0.0;
+  [[nodiscard]] bool has_multipliers(int path_dim) const;
   double cost = 0.0;             // J as minimised
   double objective = 0.0;        // the problem's reported objective (see OcpProblem::report)
   int iterations = 0;

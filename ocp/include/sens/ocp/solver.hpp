@@ -8,8 +8,9 @@
 // user-scaling); pass nlp_scaling_method=gradient-based to use IPOPT's own instead.
 //
 // Defaults set here (each may be overridden by the pass-through options): tol = 1e-8,
-// max_iter = 3000, mumps_mem_percent = 100,
-// mumps_pivot_order = 0 (AMD), print_level = 0, mu_strategy = adaptive (exact Hessian only), sb = yes.
+// max_iter = 3000, mumps_mem_percent = 100, mumps_pivot_order = 0 (AMD), print_level = 0,
+// mu_strategy = adaptive (exact Hessian only), sb = yes; with a primal-dual warm start also
+// warm_start_ipopt_defaults().
 #pragma once
 
 #include <string>
@@ -38,7 +39,17 @@ struct SolveOptions {
   // A previous solution (any node count) to start from: states and controls are interpolated to
   // the new nodes and tf is copied (the paper's 100 -> 200 -> 300 nodes procedure).
   const OcpSolution* warm_start = nullptr;
+  // With a warm start from a converged solution whose multipliers are known (OcpSolution::
+  // converged and has_multipliers): interpolate the multipliers too (costates, path and bound
+  // multipliers, normalised by the quadrature weights; docs/ocp.md, "Warm start") and start IPOPT
+  // from that primal-dual point (warm_start_init_point = yes, see warm_start_ipopt_defaults).
+  // false: the primal point only.
+  bool warm_start_multipliers = true;
 };
+
+// The IPOPT options a primal-dual warm start sets (before SolveOptions::ipopt, which may override
+// them), as KEY=VALUE pairs.
+[[nodiscard]] std::vector<std::pair<std::string, std::string>> warm_start_ipopt_defaults();
 
 // Solves the problem on `nodes` collocation points. Never throws for a solve that does not
 // converge: the returned solution says so in `status` / `converged`. Throws Error(invalid_input)
@@ -47,6 +58,25 @@ struct SolveOptions {
 
 // The NLP starting point interpolated from a previous solution.
 [[nodiscard]] std::vector<double> warm_start_point(const Transcription& tr, const OcpSolution& coarse);
+
+// A primal-dual starting point interpolated from a previous solution (docs/ocp.md, "Warm start"):
+// the primal point of warm_start_point and, when the coarse solution has them and `multipliers`
+// is set, IPOPT's multipliers for the new transcription (lambda: constraints F then G; z_lo, z_hi:
+// variable bounds); these are empty otherwise.
+struct WarmStartIterate {
+  std::vector<double> z, z_lo, z_hi, lambda;
+  [[nodiscard]] bool has_multipliers() const { return !lambda.empty(); }
+};
+[[nodiscard]] WarmStartIterate warm_start_iterate(const Transcription& tr, const OcpSolution& coarse,
+                                                  bool multipliers = true);
+
+// glibc only (a no-op elsewhere): serve large blocks from the heap and keep freed memory in the
+// process instead of returning it to the kernel. MUMPS allocates its factorisation workspace
+// afresh at every factorisation; with glibc's defaults each block of more than 32 MiB is a new
+// mmap, so the kernel page-faults and zeroes it every time (a quarter of the CPU time of the
+// 300-node shuttle). Process-wide and irreversible, so it is not done by solve(): call it once
+// from a program that mainly solves (the CLI and bench/ocp do).
+void retain_freed_memory();
 
 }  // namespace ocp
 SENS_END_NAMESPACE
