@@ -360,7 +360,7 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
   long long c = count;
   double* in = s.d_maps.ptr;
   double* out = s.d_a.ptr;
-  if (reduce == Reduce::chunked) {  // one thread per chunk of `chunk` steps
+  if (reduce == Reduce::chunked) {  // one block per chunk of `chunk` steps, one thread per map entry
     void* chunk_params[] = {&c, &chunk, &in, &out};
     const long long nchunks = (c + chunk - 1) / chunk;
     check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.chunks), dim3(static_cast<unsigned>(nchunks)), dim3(fold_threads(ms)),
@@ -428,7 +428,7 @@ std::vector<OptionSpec> CudaBackend::options() const {
            "steps per sub-trajectory once the rest of the trajectory would fit in one of nsub steps (a multiple of 16; 0: off), "
            "so that little GPU work is left when the state integration ends"},
           {"reduce", "chunked",
-           "chunked: each chunk of `chunk` steps folded in time order by one GPU thread, then the chunk maps folded in time order "
+           "chunked: each chunk of `chunk` steps folded in time order by one GPU block, then the chunk maps folded in time order "
            "(as accurate as sequential, docs/gpu.md); sequential: every per-step map folded in time order by one block (slow tail); "
            "tree: the seed's balanced in-block tree, then across blocks and sub-trajectories (~1e-9 after 100 revolutions)"},
           {"chunk", "16", "steps per chunk of reduce=chunked (>= 1)"},

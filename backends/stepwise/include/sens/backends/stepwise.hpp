@@ -282,8 +282,9 @@ SENS_HD inline void copy_map(int w, int order, const double* from, double* to) {
 // out = maps[count-1] o ... o maps[0], each product "step map o running product" (compose_map),
 // so that the right factor of every product is the running product and the left one a single
 // step's near-identity map (docs/gpu.md, "Accuracy"). tmp: map_size scratch; out must not alias
-// maps or tmp. This is the first level of reduce=chunked (one chunk of `chunk` steps per call), on
-// the CPU (`parallel`) and one thread per chunk on the GPU (`cuda`), with the same arithmetic.
+// maps or tmp. This is the first level of reduce=chunked on the CPU (`parallel`, one chunk of
+// `chunk` steps per call); the GPU's sens_chunks does the same products with one block per chunk
+// and one thread per output entry (the compose_*_entry functions above), so the bits agree.
 SENS_HD inline void fold_range(int w, int order, const double* maps, long long count, double* out, double* tmp) {
   const int ms = map_size(w, order);
   double* acc = out;
