@@ -18,7 +18,7 @@ check_cxx_source_compiles("#include <quadmath.h>\nint main() { __float128 x = 2;
 unset(CMAKE_REQUIRED_LIBRARIES)
 if(SENS_HAVE_QUADMATH)
   add_executable(sens_fold_accuracy fold_accuracy.cpp)
-  target_link_libraries(sens_fold_accuracy PRIVATE sens_core sens_stepwise sens_flags quadmath)
+  target_link_libraries(sens_fold_accuracy PRIVATE sens_core sens_models sens_stepwise sens_flags quadmath)
   # __float128 is a GNU extension: keep -Wpedantic's complaint about it out of this one program.
   target_compile_options(sens_fold_accuracy PRIVATE -Wno-pedantic)
 else()

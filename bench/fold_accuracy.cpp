@@ -24,22 +24,17 @@
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/elements.hpp>
 #include <sens/integrator/rk87.hpp>
+#include <sens/models/two_body.hpp>
 
 namespace {
 
 using Quad = __float128;
 constexpr double mu = 398600.4418;
 
-struct TwoBodyRhs {  // the same arithmetic as models/two_body.hpp, for any scalar
+struct TwoBodyRhs {  // the model's own source (models/two_body.hpp), for any scalar
   template <class S>
-  void operator()(double, const S* x, const S*, S* dx) const {
-    const S r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    const S r = sqrt(r2);
-    const S k = -mu / (r2 * r);
-    for (int i = 0; i < 3; ++i) {
-      dx[i] = x[3 + i];
-      dx[3 + i] = k * x[i];
-    }
+  void operator()(double t, const S* x, const S* u, S* dx) const {
+    sens::models::TwoBody::rhs<S>(t, x, u, &mu, dx);
   }
   void operator()(double t, const double* x, double* dx) const { (*this)(t, x, static_cast<const double*>(nullptr), dx); }
 };
