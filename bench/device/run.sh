@@ -20,7 +20,10 @@ export NCCL_NVLS_ENABLE=0
 { nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv; lscpu | grep -E 'Model name|^CPU\(s\)'; date -u; } > "$OUT/machine.txt" 2>&1
 cat "$OUT/machine.txt"
 say "sources"
-bash "$root/bench/device/sync_and_patch.sh" "$root" /tmp/src >>"$log" 2>&1
+# A scratch copy of the checkout (without build trees and the carried dependencies). Without
+# IPOPT (none here unless carried) CMake leaves ocp/ out by itself.
+rm -rf /tmp/src && mkdir -p /tmp/src
+(cd "$root" && tar cf - --exclude='./build*' --exclude='./.device' --exclude='./.git' --exclude='./out' .) | (cd /tmp/src && tar xf -)
 say "configure"
 cmake -S /tmp/src -B /tmp/b -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 >>"$log" 2>&1 || { tail -n 40 "$log"; exit 1; }
 say "build"
