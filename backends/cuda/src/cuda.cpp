@@ -124,10 +124,15 @@ struct HostBuffer {
   }
 };
 
+// The timing events of one sub-trajectory's launch (read after the integration).
+struct LaunchEvents {
+  cudaEvent_t start = nullptr, after_step = nullptr, after_chunks = nullptr, stop = nullptr;
+};
+
 // One stream's worth of a sub-trajectory in flight.
 struct Slot {
   cudaStream_t stream = nullptr;
-  cudaEvent_t start = nullptr, after_step = nullptr, after_chunks = nullptr, stop = nullptr;
+  cudaEvent_t copied = nullptr;  // the records are on the device: h_rec may be refilled
   HostBuffer h_rec, h_out;
   DeviceBuffer d_rec, d_maps, d_a, d_b;
   long sub = -1;  // sub-trajectory index in flight, -1 if none
@@ -295,11 +300,22 @@ struct DeviceState {
     return modules.emplace(std::move(mkey), m).first->second;
   }
 
+  std::vector<LaunchEvents> events;  // one set per launch of a propagation, reused by the next
+
+  LaunchEvents& launch_events(std::size_t k) {
+    while (events.size() <= k) {
+      LaunchEvents e;
+      for (cudaEvent_t* x : {&e.start, &e.after_step, &e.after_chunks, &e.stop}) check(cudaEventCreate(x), "cudaEventCreate");
+      events.push_back(e);
+    }
+    return events[k];
+  }
+
   Slot& slot(int k) {
     while (static_cast<int>(slots.size()) <= k) {
       auto s = std::make_unique<Slot>();
       check(cudaStreamCreateWithFlags(&s->stream, cudaStreamNonBlocking), "cudaStreamCreate");
-      for (cudaEvent_t* e : {&s->start, &s->after_step, &s->after_chunks, &s->stop}) check(cudaEventCreate(e), "cudaEventCreate");
+      check(cudaEventCreateWithFlags(&s->copied, cudaEventDisableTiming), "cudaEventCreate");
       slots.push_back(std::move(s));
     }
     return *slots[static_cast<std::size_t>(k)];
@@ -339,11 +355,12 @@ unsigned fold_threads(int ms) { return static_cast<unsigned>(((ms > 256 ? 256 : 
 // reduction of reduce: chunked = chunk kernel, then the fold of the chunk maps into acc after the
 // previous sub-trajectory's fold (event fold_done); sequential = the fold of the per-step maps;
 // tree = the in-block tree levels and the copy of the one resulting map back to s.h_out.
-void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, int ms, int block, int sms, Reduce reduce, int chunk,
-                double* acc, cudaEvent_t fold_done) {
-  check(cudaEventRecord(s.start, s.stream), "cudaEventRecord");
+void launch_sub(const Module& mod, Slot& s, const LaunchEvents& ev, StepArgs args, long count, int n, int ms, int block, int sms,
+                Reduce reduce, int chunk, double* acc, cudaEvent_t fold_done) {
+  check(cudaEventRecord(ev.start, s.stream), "cudaEventRecord");
   const std::size_t rec_bytes = static_cast<std::size_t>(count) * (n + 2) * sizeof(double);
   check(cudaMemcpyAsync(s.d_rec.ptr, s.h_rec.ptr, rec_bytes, cudaMemcpyHostToDevice, s.stream), "cudaMemcpyAsync (records to device)");
+  check(cudaEventRecord(s.copied, s.stream), "cudaEventRecord");
   args.count = count;
   args.records = s.d_rec.ptr;
   args.maps = s.d_maps.ptr;
@@ -356,7 +373,7 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
   check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.step), dim3(grid), dim3(static_cast<unsigned>(step_block)), step_params, 0,
                          s.stream),
         "cudaLaunchKernel(sens_step_maps)");
-  check(cudaEventRecord(s.after_step, s.stream), "cudaEventRecord");
+  check(cudaEventRecord(ev.after_step, s.stream), "cudaEventRecord");
   long long c = count;
   double* in = s.d_maps.ptr;
   double* out = s.d_a.ptr;
@@ -369,14 +386,14 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
     c = nchunks;
     in = out;
   }
-  check(cudaEventRecord(s.after_chunks, s.stream), "cudaEventRecord");
+  check(cudaEventRecord(ev.after_chunks, s.stream), "cudaEventRecord");
   if (reduce != Reduce::tree) {  // fold into acc after the previous sub-trajectory's fold
     check(cudaStreamWaitEvent(s.stream, fold_done, 0), "cudaStreamWaitEvent");
     void* fold_params[] = {&c, &in, &acc};
     check(cudaLaunchKernel(reinterpret_cast<const void*>(mod.fold), dim3(1), dim3(fold_threads(ms)), fold_params, 0, s.stream),
           "cudaLaunchKernel(sens_fold)");
     check(cudaEventRecord(fold_done, s.stream), "cudaEventRecord");
-    check(cudaEventRecord(s.stop, s.stream), "cudaEventRecord");
+    check(cudaEventRecord(ev.stop, s.stream), "cudaEventRecord");
     check(cudaGetLastError(), "kernel launch");
     return;
   }
@@ -392,7 +409,7 @@ void launch_sub(const Module& mod, Slot& s, StepArgs args, long count, int n, in
   }
   check(cudaMemcpyAsync(s.h_out.ptr, in, static_cast<std::size_t>(ms) * sizeof(double), cudaMemcpyDeviceToHost, s.stream),
         "cudaMemcpyAsync (map to host)");
-  check(cudaEventRecord(s.stop, s.stream), "cudaEventRecord");
+  check(cudaEventRecord(ev.stop, s.stream), "cudaEventRecord");
   check(cudaGetLastError(), "kernel launch");
 }
 
@@ -494,14 +511,13 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
     float v = 0.0f;
     return cudaEventElapsedTime(&v, a, b) == cudaSuccess ? static_cast<double>(v) : 0.0;
   };
+  // Frees a slot for the next sub-trajectory: with a fold, only its records need to be on the
+  // device (later launches on its stream queue behind its kernels); the tree's map is read back.
   auto harvest = [&](Slot& s) {
     if (s.sub < 0) return;
-    check(cudaEventSynchronize(s.stop), "cudaEventSynchronize (sub-trajectory kernels)");
-    gpu_ms += elapsed(s.start, s.stop);
-    step_ms += elapsed(s.start, s.after_step);
-    chunk_ms += elapsed(s.after_step, s.after_chunks);
-    fold_ms += elapsed(s.after_chunks, s.stop);
+    check(cudaEventSynchronize(s.copied), "cudaEventSynchronize (records to device)");
     if (!folds) {
+      check(cudaEventSynchronize(ds.events[static_cast<std::size_t>(s.sub)].stop), "cudaEventSynchronize (sub-trajectory kernels)");
       if (static_cast<long>(sub_maps.size()) <= s.sub) sub_maps.resize(static_cast<std::size_t>(s.sub) + 1);
       sub_maps[static_cast<std::size_t>(s.sub)].assign(s.h_out.ptr, s.h_out.ptr + ms);
     }
@@ -534,7 +550,8 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
     if (filled >= limit && filled % 16 == 0) {
       const auto h0 = std::chrono::steady_clock::now();
       Slot& s = ds.slot(cur);
-      launch_sub(mod, s, base_args, filled, n, ms, block, ds.sms, reduce, chunk, ds.acc.ptr, ds.fold_done);
+      launch_sub(mod, s, ds.launch_events(static_cast<std::size_t>(subs)), base_args, filled, n, ms, block, ds.sms, reduce, chunk,
+                 ds.acc.ptr, ds.fold_done);
       s.sub = subs++;
       cur = (cur + 1) % streams;
       Slot& next = ds.slot(cur);
@@ -555,10 +572,19 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
   const auto t_end = std::chrono::steady_clock::now();
   if (filled > 0) {
     Slot& s = ds.slot(cur);
-    launch_sub(mod, s, base_args, filled, n, ms, block, ds.sms, reduce, chunk, ds.acc.ptr, ds.fold_done);
+    launch_sub(mod, s, ds.launch_events(static_cast<std::size_t>(subs)), base_args, filled, n, ms, block, ds.sms, reduce, chunk,
+               ds.acc.ptr, ds.fold_done);
     s.sub = subs++;
   }
   for (int k = 0; k < streams; ++k) harvest(ds.slot(k));
+  for (long k = 0; k < subs; ++k) {
+    const LaunchEvents& ev = ds.events[static_cast<std::size_t>(k)];
+    check(cudaEventSynchronize(ev.stop), "cudaEventSynchronize (sub-trajectory kernels)");
+    gpu_ms += elapsed(ev.start, ev.stop);
+    step_ms += elapsed(ev.start, ev.after_step);
+    chunk_ms += elapsed(ev.after_step, ev.after_chunks);
+    fold_ms += elapsed(ev.after_chunks, ev.stop);
+  }
   require_success(name(), stats, p);
   add_stats(r, stats);
   r.rhs_evaluations += 13 * stats.steps;
