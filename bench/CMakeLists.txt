@@ -1,6 +1,7 @@
 # Benchmarks: see bench/README.md.
 #
 #   sens_accuracy_study     the derivative-accuracy study (issue 3); needs no Google Benchmark
+#   sens_stepwise_bench     the per-step work of `parallel`, in state steps (issue 4)
 #   sens_propagation_bench  the propagation benchmark (issues 2 and 3); only when Google Benchmark
 #                           (Debian libbenchmark-dev) is found
 # Both link the backend classes directly (no plugin loading).
@@ -24,6 +25,10 @@ if(SENS_HAVE_QUADMATH)
 else()
   message(STATUS "sens: no __float128 / libquadmath; sens_fold_accuracy is not built")
 endif()
+
+# The per-step work of `parallel` in state steps (stepwise maps, compose_map vs compose_map_fixed).
+add_executable(sens_stepwise_bench stepwise_bench.cpp)
+target_link_libraries(sens_stepwise_bench PRIVATE sens_core sens_models sens_stepwise sens_flags sens_backend_impl_variational)
 
 find_package(benchmark QUIET)
 if(benchmark_FOUND)

@@ -2,7 +2,8 @@
 # Runs ON the device machine (see bench/device/NOTES.md): unpacks the carried dependencies,
 # builds for sm_90, runs the GPU tests, `sens validate` of cuda against dual / hyperdual after 100
 # revolutions of the seed orbit, and the Table 4/5 benchmark; prints a short table last.
-# Logs and CSVs go to $OUT (at most 8 files come back).
+# Logs and CSVs go to $OUT (at most 8 files come back; the SENS_NATIVE tree's, the plots and the
+# build logs in $OUT/native.tar.gz).
 #   carry [".device"]; command: bash bench/device/run.sh
 set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -26,11 +27,24 @@ rm -rf /tmp/src && mkdir -p /tmp/src
 (cd "$root" && tar cf - --exclude='./build*' --exclude='./.device' --exclude='./.git' --exclude='./out' .) | (cd /tmp/src && tar xf -)
 say "configure"
 cmake -S /tmp/src -B /tmp/b -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 >>"$log" 2>&1 || { tail -n 40 "$log"; exit 1; }
+# A second tree with SENS_NATIVE (-march=native) for the CPU side (`parallel`, the state
+# integration), unless NATIVE=0: the same tests and benchmark run in both.
+native=${NATIVE:-1}
+nlog=$OUT/native/build.log
+mkdir -p "$OUT/native"
+if [ "$native" = 1 ]; then
+  cmake -S /tmp/src -B /tmp/bn -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 -DSENS_NATIVE=ON >>"$nlog" 2>&1 || native=0
+fi
 say "build"
-targets="test_parallel test_cuda sens_table45 sens_cli sens_backend_cuda sens_backend_parallel sens_backend_dual sens_backend_hyperdual sens_backend_variational"
+targets="test_parallel test_cuda sens_table45 sens_stepwise_bench sens_cli sens_backend_cuda sens_backend_parallel sens_backend_dual sens_backend_hyperdual sens_backend_variational"
 for m in two_body two_body_j2 cr3bp; do ninja -C /tmp/b -t targets all 2>/dev/null | grep -q "^sens_model_$m:" && targets="$targets sens_model_$m"; done
 ninja -C /tmp/b -j16 -k 0 $targets >>"$log" 2>&1 || { echo "BUILD FAILED (going on with what was built):"; grep -a -E "error|FAILED" -A3 "$log" | head -60; }
 say "built in $(( $(date +%s) - t0 )) s"
+if [ "$native" = 1 ]; then
+  ninja -C /tmp/bn -j16 -k 0 test_parallel test_cuda sens_table45 sens_stepwise_bench sens_backend_parallel sens_backend_cuda sens_backend_variational >>"$nlog" 2>&1 ||
+    { echo "NATIVE BUILD FAILED:"; grep -a -E "error|FAILED" -A3 "$nlog" | head -30; native=0; }
+  say "native tree built after $(( $(date +%s) - t0 )) s"
+fi
 export SENS_CACHE_DIR=/tmp/sens-cache
 say "NVRTC: compiling every model's kernels in parallel into the module cache"
 arch=$(nvidia-smi --query-gpu=compute_cap --format=csv,noheader | head -n 1 | tr -d '.')
@@ -45,6 +59,15 @@ say "tests"
 (cd /tmp/b && timeout ${TEST_TIMEOUT:-150} ./bin/test_cuda --gtest_filter=-CudaNvrtc.CompilesTheKernelsOfEveryModel*; r1=$?; ./bin/test_parallel; exit $(( r1 | $? ))) > "$OUT/tests.log" 2>&1; trc=$?
 grep -E "^\[ +(OK|FAILED|SKIPPED|PASSED) +\]|\[ (100 revs|cpu/gpu|diag) \]|Failure|Expected|Which is" "$OUT/tests.log" | head -80
 say "tests rc=$trc after $(( $(date +%s) - t0 )) s"
+if [ "$native" = 1 ]; then
+  # The native tree: all of test_parallel, and the GPU test that compares cuda with parallel bit for bit.
+  (cd /tmp/bn && ./bin/test_parallel; r1=$?; timeout 120 ./bin/test_cuda --gtest_filter='Cuda.HundredRevolutions*:Cuda.PerStepMaps*'; exit $(( r1 | $? ))) > "$OUT/native/tests.log" 2>&1; ntrc=$?
+  grep -E "^\[ +(FAILED|PASSED) +\]|Failure" "$OUT/native/tests.log" | head -20
+  say "native tests rc=$ntrc"
+fi
+say "per-step work (sens_stepwise_bench, one thread)"
+/tmp/b/bin/sens_stepwise_bench 2>&1 | tee "$OUT/native/stepwise_default.log"
+[ "$native" = 1 ] && /tmp/bn/bin/sens_stepwise_bench 2>&1 | tee "$OUT/native/stepwise_native.log"
 say "validate (CLI, 100 revolutions of the seed orbit)"
 tof=$(python3 -c 'import math; print(100*2*math.pi*math.sqrt(8300.0**3/398600.4418))')
 el="a=8300,e=0.49,i=35,raan=20,argp=9,nu=0"
@@ -60,6 +83,15 @@ cli=/tmp/b/bin/sens
 cat "$OUT/validate.log" | grep -v "^  " | head -60
 say "benchmark after $(( $(date +%s) - t0 )) s"
 timeout ${BENCH_TIMEOUT:-240} /tmp/b/bin/sens_table45 --csv "$OUT/table45.csv" ${SENS_BENCH_ARGS:-} 2>&1 | tee "$OUT/bench.log"
-python3 "$root/bench/device/plot.py" "$OUT/table45.csv" "$OUT" >>"$log" 2>&1 || echo "(plots failed, see log)"
+if [ "$native" = 1 ]; then
+  say "benchmark, native tree, after $(( $(date +%s) - t0 )) s"
+  timeout ${BENCH_TIMEOUT:-240} /tmp/bn/bin/sens_table45 --csv "$OUT/native/table45.csv" ${SENS_BENCH_ARGS:-} > "$OUT/native/bench.log" 2>&1
+fi
+python3 "$root/bench/device/plot.py" "$OUT/table45.csv" "$OUT/native" >>"$log" 2>&1 || echo "(plots failed, see log)"
+# At most 8 files come back: the native tree's results, the plots and its logs go in one archive.
+(cd "$OUT" && tar czf native.tar.gz native && rm -rf native)
 say "done after $(( $(date +%s) - t0 )) s"
-cat "$OUT/bench.log" | tail -n 12
+cat "$OUT/bench.log" | head -n 8
+echo "native tree:"
+tar xzf "$OUT/native.tar.gz" -O native/bench.log 2>/dev/null | head -n 8 | cut -c1-140
+tar xzf "$OUT/native.tar.gz" -O native/bench.log 2>/dev/null | grep "threads=" 

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <random>
 
@@ -289,6 +291,88 @@ TEST(Stepwise, ChunkFoldsComposeToTheSequentialProduct) {
         EXPECT_LE(rel_diff(std::vector<double>(acc.begin() + n * n, acc.end()), seq.psi), 1e-12) << "chunk " << chunk;
       }
     }
+  }
+}
+
+// compose_map_fixed<W> (the host's product, loops reordered to vectorise) is compose_map (the
+// GPU's entry functions) bit for bit, at every width and both orders, on maps with entries of
+// mixed signs and magnitudes and a psi that is not symmetric.
+template <int W>
+void expect_fixed_compose_is_compose_map(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), e(-12.0, 3.0);
+  for (int order : {1, 2}) {
+    const int ms = sens::stepwise::map_size(W, order);
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> a(ms), b(ms), ref(ms), fixed(ms);
+      for (auto* m : {&a, &b})
+        for (auto& x : *m) x = u(rng) * std::pow(10.0, e(rng));
+      if (trial == 0) a[0] = -0.0;  // 0.0 + -0.0 is +0.0: the same start in both
+      sens::stepwise::compose_map(W, order, b.data(), a.data(), ref.data());
+      sens::stepwise::compose_map_fixed<W>(order, b.data(), a.data(), fixed.data());
+      for (int q = 0; q < ms; ++q) {
+        ASSERT_EQ(std::signbit(fixed[q]), std::signbit(ref[q])) << "W " << W << " order " << order << " entry " << q;
+        ASSERT_EQ(fixed[q], ref[q]) << "W " << W << " order " << order << " entry " << q;
+      }
+    }
+  }
+}
+
+TEST(Stepwise, FixedWidthComposeIsComposeMapBitForBit) {
+  std::mt19937_64 rng(20261213);
+  expect_fixed_compose_is_compose_map<1>(rng);
+  expect_fixed_compose_is_compose_map<2>(rng);
+  expect_fixed_compose_is_compose_map<3>(rng);
+  expect_fixed_compose_is_compose_map<4>(rng);
+  expect_fixed_compose_is_compose_map<5>(rng);
+  expect_fixed_compose_is_compose_map<6>(rng);
+  expect_fixed_compose_is_compose_map<7>(rng);
+  expect_fixed_compose_is_compose_map<8>(rng);
+}
+
+// With its defaults (nsub 128, tail hand-offs of 16 near the end), `parallel` computes exactly the
+// cuda backend's arithmetic: the per-step maps folded in chunks of 16 consecutive steps that start
+// at multiples of 16, then the chunk maps folded in time order. Rebuilt here from the recorded
+// mesh with fold_range and compose_map (the GPU's entry functions), the result must be the same
+// bits; this is the CPU half of the device test Cuda.HundredRevolutionsOfTheSeedOrbit's
+// bit-for-bit comparison, with the tail hand-offs active (12 periods, over 2000 steps).
+TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
+  const Case c = all_cases()[0];
+  const double tof = 12 * c.tof;
+  const Mesh m = record(c, tof);
+  const int n = 6;
+  const long steps = m.rec.size();
+  ASSERT_GT(steps, 2000);
+  sens::backends::ParallelBackend par;
+  for (int order : {1, 2}) {
+    const int ms = sens::stepwise::map_size(n, order);
+    std::vector<double> flat(static_cast<std::size_t>(steps) * ms);
+    for (long j = 0; j < steps; ++j)
+      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr, flat.data() + j * ms);
+    std::vector<double> acc(ms, 0.0), part(ms), tmp(ms), next(ms);
+    for (long first = 0; first < steps; first += 16) {
+      sens::stepwise::fold_range(n, order, flat.data() + first * ms, std::min(16L, steps - first), part.data(), tmp.data());
+      sens::stepwise::compose_map(n, order, part.data(), acc.data(), next.data());
+      acc.swap(next);
+    }
+    sens::Result ref;
+    sens::stepwise::extract_result(n, 0, order, acc.data(), ref);
+    auto p = problem_for(c, order);
+    p.tf = tof;
+    for (const std::string threads : {"2", "4"}) {
+      p.options = {{"threads", threads}};
+      const auto r = run(par, c, p);
+      ASSERT_EQ(r.steps, steps);
+      EXPECT_EQ(r.stm, ref.stm) << "order " << order << " threads " << threads;
+      if (order == 2) {
+        EXPECT_EQ(r.stt, ref.stt) << "threads " << threads;
+      }
+    }
+    // The tail hand-offs are what keeps the chunks aligned to 16 near the end: with tail_nsub 24
+    // the chunks there start elsewhere, the result differs in the last bits (and stays accurate).
+    p.options = {{"threads", "3"}, {"tail_nsub", "24"}};
+    const auto r24 = run(par, c, p);
+    EXPECT_NE(r24.stm, ref.stm) << "order " << order;
+    EXPECT_LE(rel_diff(r24.stm, ref.stm), 1e-12) << "order " << order;
   }
 }
 

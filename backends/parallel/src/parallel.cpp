@@ -1,6 +1,7 @@
 #include <sens/backends/parallel.hpp>
 
 #include <algorithm>
+#include <cassert>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -39,6 +40,7 @@ class Pipeline {
       : m_d(d), m_u(u), m_order(order), m_n(d.state_dim()), m_w(d.state_dim() + d.control_dim()),
         m_ms(stepwise::map_size(m_w, order)), m_sequential(sequential), m_chunk(chunk), m_acc(static_cast<std::size_t>(m_ms), 0.0),
         m_fold_tmp(static_cast<std::size_t>(m_ms)) {
+    assert(m_w == W);  // compose_map_fixed<W>: the pipeline is made by with_width(w)
     m_threads.reserve(static_cast<std::size_t>(workers));
     for (int k = 0; k < workers; ++k) m_threads.emplace_back([this] { work(); });
   }
@@ -85,20 +87,38 @@ class Pipeline {
   };
 
   // All per-step maps of a sub-trajectory, back to back (sequential mode), or its chunk maps
-  // (chunked mode: chunk c = the fold of steps [c chunk, (c + 1) chunk), stepwise::fold_range, the
-  // arithmetic of the GPU's sens_chunks).
+  // (chunked mode: chunk c = the fold of steps [c chunk, (c + 1) chunk) in time order, the
+  // arithmetic of stepwise::fold_range and of the GPU's sens_chunks). In chunked mode each step's
+  // map goes straight into its chunk's running product, so the sub-trajectory's per-step maps are
+  // never stored (nsub x 2 kB at order 2 that were written, zeroed and read back).
   std::vector<double> step_maps(const StepRecords& rec) const {
-    std::vector<double> maps(static_cast<std::size_t>(rec.size()) * m_ms);
-    for (long j = 0; j < rec.size(); ++j)
-      stepwise::step_map_cpu<W>(m_d, m_order, rec.t[j], rec.h[j], rec.x.data() + j * m_n, m_u, maps.data() + j * m_ms);
-    if (m_chunk <= 1) return maps;
-    const long nchunks = (rec.size() + m_chunk - 1) / m_chunk;
-    std::vector<double> chunks(static_cast<std::size_t>(nchunks) * m_ms), tmp(static_cast<std::size_t>(m_ms));
+    const long count = rec.size();
+    if (m_chunk <= 1) {
+      std::vector<double> maps(static_cast<std::size_t>(count) * m_ms);
+      for (long j = 0; j < count; ++j) step_map(rec, j, maps.data() + j * m_ms);
+      return maps;
+    }
+    const long nchunks = (count + m_chunk - 1) / m_chunk;
+    std::vector<double> chunks(static_cast<std::size_t>(nchunks) * m_ms), work(3 * static_cast<std::size_t>(m_ms));
+    double* map = work.data();
     for (long c = 0; c < nchunks; ++c) {
-      const long first = c * m_chunk, len = std::min<long>(m_chunk, rec.size() - first);
-      stepwise::fold_range(m_w, m_order, maps.data() + first * m_ms, len, chunks.data() + c * m_ms, tmp.data());
+      const long first = c * m_chunk, last = std::min<long>(first + m_chunk, count);
+      double* acc = work.data() + m_ms;
+      double* next = work.data() + 2 * m_ms;
+      step_map(rec, first, acc);
+      for (long j = first + 1; j < last; ++j) {  // acc = map_j o acc
+        step_map(rec, j, map);
+        stepwise::compose_map_fixed<W>(m_order, map, acc, next);
+        std::swap(acc, next);
+      }
+      std::copy(acc, acc + m_ms, chunks.data() + c * m_ms);
     }
     return chunks;
+  }
+
+  void step_map(const StepRecords& rec, long j, double* out) const {
+    stepwise::step_map_cpu<W>(m_d, m_order, rec.t[static_cast<std::size_t>(j)], rec.h[static_cast<std::size_t>(j)],
+                              rec.x.data() + j * m_n, m_u, out);
   }
 
   // Sequential mode: folds every sub-trajectory that is next in time order into m_acc. Called with
@@ -112,7 +132,7 @@ class Pipeline {
       lock.unlock();
       const long count = static_cast<long>(maps.size()) / m_ms;
       for (long j = 0; j < count; ++j) {  // acc = map_j o acc, strictly in time order
-        stepwise::compose_map(m_w, m_order, maps.data() + j * m_ms, m_acc.data(), m_fold_tmp.data());
+        stepwise::compose_map_fixed<W>(m_order, maps.data() + j * m_ms, m_acc.data(), m_fold_tmp.data());
         m_acc.swap(m_fold_tmp);
       }
       lock.lock();
@@ -218,12 +238,16 @@ std::vector<OptionSpec> ParallelBackend::options() const {
            "folded in time order by one worker at a time (the fold is serial); tree: balanced trees within and across "
            "sub-trajectories (parallel, ~1e-8 after 100 revolutions)"},
           {"chunk", "16", "steps per chunk of reduce=chunked (>= 1); chunks start at each sub-trajectory's first step"},
+          {"tail_nsub", "16",
+           "steps per sub-trajectory once the rest of the trajectory (estimated from the mean step so far) would fit in one "
+           "sub-trajectory per worker (0: off), so that the work left when the state integration ends is one short hand-off"},
           {"threads", "0", "threads in all, the integrating one included (0: the hardware threads; >= 2 uses workers)"}};
 }
 
 Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   const OptionValues opts(name(), options(), p.options);
   const long nsub = opts.integer("nsub", 1, 100'000'000);
+  const long tail_nsub = opts.integer("tail_nsub", 0, 100'000'000);
   long threads = opts.integer("threads", 0, 4096);
   if (threads == 0) threads = std::max(2u, std::thread::hardware_concurrency());
   const int workers = static_cast<int>(std::max(1L, threads - 1));
@@ -251,13 +275,21 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
       rec.x.reserve(rec.t.capacity() * static_cast<std::size_t>(n));
     };
     fresh();
+    long recorded = 0;
     auto obs = [&](double tj, double hj, const double* xj, const double*) {
       rec.push(tj, hj, xj);
       if (p.record_mesh) {
         r.mesh_t.push_back(tj);
         r.mesh_h.push_back(hj);
       }
-      if (rec.size() == nsub) {
+      // Near the end hand off every tail_nsub steps (the cuda backend's tail_nsub): with the
+      // default nsub and tail_nsub, multiples of 16, the chunks stay those of the cuda backend.
+      long limit = nsub;
+      if (tail_nsub > 0 && tail_nsub < nsub) {
+        const double t_next = tj + hj, mean_h = (t_next - p.t0) / static_cast<double>(++recorded);
+        if (mean_h != 0.0 && (p.tf - t_next) / mean_h < static_cast<double>(nsub) * workers) limit = tail_nsub;
+      }
+      if (rec.size() >= limit && rec.size() % limit == 0) {
         pipe.submit(std::move(rec));
         fresh();
       }
@@ -272,7 +304,7 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   add_stats(r, stats);
   r.rhs_evaluations += 13 * stats.steps;  // the per-step re-takes, in the derivative scalar
   stepwise::extract_result(n, m, p.order, map.data(), r);
-  r.diagnostics.push_back(fmt::format("parallel: {} threads ({} workers), nsub {}, reduce {}{}", workers + 1, workers, nsub, reduce,
+  r.diagnostics.push_back(fmt::format("parallel: {} threads ({} workers), nsub {}, tail_nsub {}, reduce {}{}", workers + 1, workers, nsub, tail_nsub, reduce,
                                       chunk > 0 ? fmt::format(", chunk {}", chunk) : std::string()));
   return r;
 }

@@ -274,6 +274,64 @@ SENS_HD inline void compose_map(int w, int order, const double* later, const dou
   for (int e = 0; e < w * w; ++e) out[e] = compose_d_entry(w, db, da, e);
 }
 
+// compose_map for a width W known at compile time, with bit for bit the same result: every
+// output entry is the same sum, its terms added in the same order (l, then m, ascending) from the
+// same 0.0 start and finished with the same two additions. Only the loop nest differs: the
+// innermost loop runs over the last index (k, or j for D), along contiguous memory and across
+// independent entries, so that the compiler unrolls it and vectorises it without reassociating
+// any sum (which -ffp-contract=off and the absence of -ffast-math forbid anyway). This is the
+// host's product (`parallel`); the GPU, one thread per entry, keeps the entry functions above.
+// At W = 6 it is 1.15x (order 2) and 1.5x (order 1) faster than compose_map on the 2-core dev VM
+// (sens_stepwise_bench; 1.24x at order 2 with SENS_NATIVE). out must not alias an input.
+template <int W>
+SENS_HD inline void compose_map_fixed(int order, const double* later, const double* earlier, double* out) {
+  constexpr int WW = W * W;
+  const double* db = later;
+  const double* da = earlier;
+  if (order == 2) {
+    const double* psi_b = later + WW;
+    const double* psi_a = earlier + WW;
+    double* psi = out + WW;
+    double wi[WW];
+    for (int i = 0; i < W; ++i) {
+      for (int l = 0; l < W; ++l) {  // W_i[l][k] = psi_b_ilk + sum_m psi_b_ilm Da_mk
+        const double* row = psi_b + (i * W + l) * W;
+        double s[W];
+        for (int k = 0; k < W; ++k) s[k] = 0.0;
+        for (int m = 0; m < W; ++m) {
+          const double c = row[m];
+          for (int k = 0; k < W; ++k) s[k] += c * da[m * W + k];
+        }
+        for (int k = 0; k < W; ++k) wi[l * W + k] = row[k] + s[k];
+      }
+      for (int j = 0; j < W; ++j) {  // psi_ijk = (psi_a_ijk + (Db psi_a)_ijk) + (W_i_jk + (Da^T W_i)_jk)
+        double s1[W], s2[W];
+        for (int k = 0; k < W; ++k) s1[k] = s2[k] = 0.0;
+        for (int l = 0; l < W; ++l) {
+          const double b = db[i * W + l], a = da[l * W + j];
+          const double* pa = psi_a + (l * W + j) * W;
+          const double* wl = wi + l * W;
+          for (int k = 0; k < W; ++k) {
+            s1[k] += b * pa[k];
+            s2[k] += a * wl[k];
+          }
+        }
+        const double* pa = psi_a + (i * W + j) * W;
+        for (int k = 0; k < W; ++k) psi[(i * W + j) * W + k] = pa[k] + s1[k] + (wi[j * W + k] + s2[k]);
+      }
+    }
+  }
+  for (int i = 0; i < W; ++i) {  // D_ij = (Da_ij + Db_ij) + sum_l Db_il Da_lj
+    double s[W];
+    for (int j = 0; j < W; ++j) s[j] = 0.0;
+    for (int l = 0; l < W; ++l) {
+      const double c = db[i * W + l];
+      for (int j = 0; j < W; ++j) s[j] += c * da[l * W + j];
+    }
+    for (int j = 0; j < W; ++j) out[i * W + j] = da[i * W + j] + db[i * W + j] + s[j];
+  }
+}
+
 SENS_HD inline void copy_map(int w, int order, const double* from, double* to) {
   for (int i = 0; i < map_size(w, order); ++i) to[i] = from[i];
 }
