@@ -6,6 +6,8 @@
 #include <sens/backends/parallel.hpp>
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
+#include <sens/engine.hpp>
+#include <sens/model_adapter.hpp>
 #include <sens/sensitivity/compose.hpp>
 
 #include <gtest/gtest.h>
@@ -14,6 +16,9 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 
 #include "cases.hpp"
 
@@ -173,6 +178,57 @@ TEST(Parallel, RefusesBadOptionsAndOrders) {
   EXPECT_THROW((void)run(par, c, p), sens::Error);
   p.options = {{"bogus", "1"}};
   EXPECT_THROW((void)run(par, c, p), sens::Error);
+}
+
+// A harmonic oscillator whose right-hand side throws past t = 5: on the derivative scalars only
+// (the workers' re-taken steps fail) or on double too (the integration itself fails).
+template <bool InDouble>
+struct ThrowsPastFive {
+  static constexpr const char* name = "throws_past_five";
+  static constexpr const char* description = "x'' = -x, throws for t > 5";
+  static constexpr int state_dim = 2, control_dim = 0, param_count = 0;
+  static constexpr sens::ParamSpec params[1] = {{"unused", 0.0, "", ""}};
+  static constexpr sens::StateLayout layout = sens::StateLayout::generic;
+  template <class T>
+  static void rhs(double t, const T* x, const T* /*u*/, const double* /*p*/, T* dxdt) {
+    if ((InDouble || !std::is_same_v<T, double>) && t > 5.0) throw std::runtime_error("rhs refuses t > 5");
+    dxdt[0] = x[1];
+    dxdt[1] = -x[0];
+  }
+};
+
+// A failure in a worker or in the integration ends the propagation with that error (no hang, no
+// crash), in every reduction; the backend and its kept threads then work as before.
+TEST(Parallel, AFailingRightHandSideEndsThePropagationWithItsError) {
+  sens::backends::ParallelBackend par;
+  const sens::ModelDynamics<ThrowsPastFive<false>> in_workers;
+  const sens::ModelDynamics<ThrowsPastFive<true>> in_integration;
+  sens::Problem p;
+  p.x0 = {1.0, 0.0};
+  p.tf = 100.0;
+  p.integrator.rtol = p.integrator.atol = 1e-12;
+  for (int order : {1, 2}) {
+    p.order = order;
+    for (const char* reduce : {"chunked", "sequential", "tree"}) {
+      for (const char* nsub : {"1", "16", "128"}) {
+        p.options = {{"threads", "3"}, {"reduce", reduce}, {"nsub", nsub}};
+        for (const sens::Dynamics* d : {static_cast<const sens::Dynamics*>(&in_workers), static_cast<const sens::Dynamics*>(&in_integration)}) {
+          try {
+            (void)sens::propagate(*d, par, p);
+            ADD_FAILURE() << "no error, order " << order << " reduce " << reduce << " nsub " << nsub;
+          } catch (const std::exception& e) {
+            EXPECT_NE(std::string(e.what()).find("rhs refuses t > 5"), std::string::npos) << e.what();
+          }
+        }
+      }
+    }
+  }
+  const Case c = all_cases()[0];
+  auto q = problem_for(c, 2);
+  sens::backends::HyperDualBackend hyp;
+  const auto ref = run(hyp, c, q);
+  q.options = {{"threads", "3"}};
+  expect_same(run(par, c, q), ref, 1e-11, "after the failures");
 }
 
 // Per-step maps of a recorded trajectory, through the same code the workers run.

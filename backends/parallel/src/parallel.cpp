@@ -5,9 +5,12 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -30,27 +33,97 @@ using stepwise::StepRecords;
 // completes the group, so that the calling thread's final reduction stays short.
 constexpr long group_size = 64;
 
-// The worker pool of one propagation. Tasks are sub-trajectories; results are group maps.
-template <int W>
-class Pipeline {
+// Worker threads that run posted jobs in order, kept alive between propagations.
+class ThreadPool {
  public:
-  // chunk = 0: every per-step map goes to the serial fold (reduce=sequential); chunk >= 1: the
-  // worker folds each chunk of `chunk` steps of its sub-trajectory first (reduce=chunked).
-  Pipeline(const Dynamics& d, const double* u, int order, int workers, bool sequential, int chunk)
-      : m_d(d), m_u(u), m_order(order), m_n(d.state_dim()), m_w(d.state_dim() + d.control_dim()),
-        m_ms(stepwise::map_size(m_w, order)), m_sequential(sequential), m_chunk(chunk), m_acc(static_cast<std::size_t>(m_ms), 0.0),
-        m_fold_tmp(static_cast<std::size_t>(m_ms)) {
-    assert(m_w == W);  // compose_map_fixed<W>: the pipeline is made by with_width(w)
+  explicit ThreadPool(int workers) {
     m_threads.reserve(static_cast<std::size_t>(workers));
-    for (int k = 0; k < workers; ++k) m_threads.emplace_back([this] { work(); });
+    try {
+      for (int k = 0; k < workers; ++k) m_threads.emplace_back([this] { loop(); });
+    } catch (const std::system_error& e) {
+      stop();
+      throw Error(ErrorKind::invalid_input,
+                  fmt::format("backend 'parallel': could not start worker thread {} of {} ({})", m_threads.size() + 1, workers, e.what()));
+    }
   }
-  ~Pipeline() {
+  ~ThreadPool() { stop(); }
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  // job must not throw.
+  void post(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(m_mutex);
+      m_jobs.push_back(std::move(job));
+    }
+    m_wake.notify_one();
+  }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(m_mutex);
+    for (;;) {
+      m_wake.wait(lock, [this] { return m_stop || !m_jobs.empty(); });
+      if (m_jobs.empty()) return;  // stopping, nothing left
+      std::function<void()> job = std::move(m_jobs.front());
+      m_jobs.pop_front();
+      lock.unlock();
+      job();
+      job = nullptr;  // release what the job holds before waiting again
+      lock.lock();
+    }
+  }
+  void stop() {
     {
       std::lock_guard<std::mutex> lock(m_mutex);
       m_stop = true;
     }
     m_wake.notify_all();
     for (auto& t : m_threads) t.join();
+    m_threads.clear();
+  }
+
+  std::mutex m_mutex;
+  std::condition_variable m_wake;
+  std::deque<std::function<void()>> m_jobs;
+  bool m_stop = false;
+  std::vector<std::thread> m_threads;
+};
+
+}  // namespace
+
+// One pool per worker count, created on first use (the threads sweep of bench/device keeps five).
+struct ParallelBackend::Pools {
+  std::mutex mutex;
+  std::map<int, std::unique_ptr<ThreadPool>> by_workers;
+
+  ThreadPool& get(int workers) {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::unique_ptr<ThreadPool>& p = by_workers[workers];
+    if (!p) p = std::make_unique<ThreadPool>(workers);
+    return *p;
+  }
+};
+
+ParallelBackend::ParallelBackend() : m_pools(std::make_unique<Pools>()) {}
+ParallelBackend::~ParallelBackend() = default;
+
+namespace {
+
+// The work of one propagation on the pool. Tasks are sub-trajectories, one job each; results are
+// the running product (chunked, sequential) or group maps (tree). Jobs hold the pipeline by
+// shared_ptr, and the caller waits for all of them (finish, or abandon when the integration
+// throws) before the model and controls it points to go away.
+template <int W>
+class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
+ public:
+  // chunk = 0: every per-step map goes to the serial fold (reduce=sequential); chunk >= 1: the
+  // worker folds each chunk of `chunk` steps of its sub-trajectory first (reduce=chunked).
+  Pipeline(ThreadPool& pool, const Dynamics& d, const double* u, int order, bool sequential, int chunk)
+      : m_pool(pool), m_d(d), m_u(u), m_order(order), m_n(d.state_dim()), m_w(d.state_dim() + d.control_dim()),
+        m_ms(stepwise::map_size(m_w, order)), m_sequential(sequential), m_chunk(chunk), m_acc(static_cast<std::size_t>(m_ms), 0.0),
+        m_fold_tmp(static_cast<std::size_t>(m_ms)) {
+    assert(m_w == W);  // compose_map_fixed<W>: the pipeline is made by with_width(w)
   }
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
@@ -61,13 +134,14 @@ class Pipeline {
       m_tasks.push_back({m_submitted++, std::move(rec)});
       ++m_outstanding;
     }
-    m_wake.notify_one();
+    m_pool.post([self = this->shared_from_this()] { self->run_one(); });
   }
 
   // Waits for every task, reduces what is left and returns the map of the whole trajectory.
   std::vector<double> finish() {
     std::unique_lock<std::mutex> lock(m_mutex);
-    m_done.wait(lock, [this] { return m_outstanding == 0 && (!m_sequential || m_next_fold == m_submitted); });
+    // After a failed task the fold never reaches the end: m_cancel ends the wait.
+    m_done.wait(lock, [this] { return m_outstanding == 0 && (m_cancel || !m_sequential || m_next_fold == m_submitted); });
     if (m_error) std::rethrow_exception(m_error);
     if (m_sequential) return m_acc;
     // The last (incomplete) group, then all groups in time order.
@@ -78,6 +152,14 @@ class Pipeline {
     stepwise::TreeReducer all(m_w, m_order);
     for (auto& [g, map] : m_group_maps) all.push(map.data());
     return all.finish();
+  }
+
+  // The caller gives up (its integration threw): tasks not yet started are skipped; returns once
+  // no job of this pipeline is computing or folding.
+  void abandon() {
+    std::unique_lock<std::mutex> lock(m_mutex);
+    m_cancel = true;
+    m_done.wait(lock, [this] { return m_outstanding == 0; });
   }
 
  private:
@@ -152,50 +234,49 @@ class Pipeline {
     return red.finish();
   }
 
-  void work() {
+  // One posted job: the oldest task not yet taken.
+  void run_one() {
     std::unique_lock<std::mutex> lock(m_mutex);
-    for (;;) {
-      m_wake.wait(lock, [this] { return m_stop || !m_tasks.empty(); });
-      if (m_tasks.empty()) return;  // stopping
-      Task task = std::move(m_tasks.front());
-      m_tasks.pop_front();
-      lock.unlock();
-      std::vector<double> map;
-      std::exception_ptr error;
+    Task task = std::move(m_tasks.front());
+    m_tasks.pop_front();
+    if (!m_cancel) {
       try {
-        map = m_sequential ? step_maps(task.rec) : sub_map(task.rec);
-      } catch (...) {
-        error = std::current_exception();
-      }
-      lock.lock();
-      if (error && !m_error) m_error = error;
-      if (!error && m_sequential) {
-        m_pending.emplace(task.index, std::move(map));
-        fold_ready(lock);
-      } else if (!error) {
-        m_sub_maps.emplace(task.index, std::move(map));
-        const long g = task.index / group_size;
-        if (++m_group_count[g] == group_size) {  // this worker reduces the complete group
-          m_group_count.erase(g);
-          std::vector<std::vector<double>> maps;
-          maps.reserve(group_size);
-          for (long k = g * group_size; k < (g + 1) * group_size; ++k) {
-            auto it = m_sub_maps.find(k);
-            maps.push_back(std::move(it->second));
-            m_sub_maps.erase(it);
+        lock.unlock();
+        std::vector<double> map = m_sequential ? step_maps(task.rec) : sub_map(task.rec);
+        lock.lock();
+        if (m_sequential) {
+          m_pending.emplace(task.index, std::move(map));
+          fold_ready(lock);
+        } else {
+          m_sub_maps.emplace(task.index, std::move(map));
+          const long g = task.index / group_size;
+          if (++m_group_count[g] == group_size) {  // this worker reduces the complete group
+            m_group_count.erase(g);
+            std::vector<std::vector<double>> maps;
+            maps.reserve(group_size);
+            for (long k = g * group_size; k < (g + 1) * group_size; ++k) {
+              auto it = m_sub_maps.find(k);
+              maps.push_back(std::move(it->second));
+              m_sub_maps.erase(it);
+            }
+            lock.unlock();
+            stepwise::TreeReducer red(m_w, m_order);
+            for (const auto& mp : maps) red.push(mp.data());
+            std::vector<double> gm = red.finish();
+            lock.lock();
+            m_group_maps.emplace(g, std::move(gm));
           }
-          lock.unlock();
-          stepwise::TreeReducer red(m_w, m_order);
-          for (const auto& mp : maps) red.push(mp.data());
-          std::vector<double> gm = red.finish();
-          lock.lock();
-          m_group_maps.emplace(g, std::move(gm));
         }
+      } catch (...) {
+        if (!lock.owns_lock()) lock.lock();
+        if (!m_error) m_error = std::current_exception();
+        m_cancel = true;  // the result is lost: skip the rest
       }
-      if (--m_outstanding == 0) m_done.notify_all();
     }
+    if (--m_outstanding == 0) m_done.notify_all();
   }
 
+  ThreadPool& m_pool;
   const Dynamics& m_d;
   const double* m_u;
   int m_order, m_n, m_w, m_ms;
@@ -212,9 +293,8 @@ class Pipeline {
   std::map<long, long> m_group_count;                // finished sub-trajectories per group
   std::map<long, std::vector<double>> m_group_maps;  // reduced groups
   long m_submitted = 0, m_outstanding = 0;
-  bool m_stop = false;
+  bool m_cancel = false;
   std::exception_ptr m_error;
-  std::vector<std::thread> m_threads;
 };
 
 struct StateRhs {
@@ -264,7 +344,14 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   IntegrationStats stats;
   stepwise::with_width(w, [&](auto width) {
     constexpr int W = decltype(width)::value;
-    Pipeline<W> pipe(d, p.u.data(), p.order, workers, sequential, chunk);
+    auto pipe = std::make_shared<Pipeline<W>>(m_pools->get(workers), d, p.u.data(), p.order, sequential, chunk);
+    // Should the integration throw, the jobs must be done with d and p before they go away.
+    struct Abandon {
+      Pipeline<W>* pipe;
+      ~Abandon() {
+        if (pipe) pipe->abandon();
+      }
+    } guard{pipe.get()};
     StepRecords rec;
     rec.n = n;
     auto fresh = [&] {
@@ -290,15 +377,16 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
         if (mean_h != 0.0 && (p.tf - t_next) / mean_h < static_cast<double>(nsub) * workers) limit = tail_nsub;
       }
       if (rec.size() >= limit && rec.size() % limit == 0) {
-        pipe.submit(std::move(rec));
+        pipe->submit(std::move(rec));
         fresh();
       }
     };
     StateRhs f{d, p.u.data()};
     Rk87Workspace<double> ws(n);
     stats = rk87_integrate(f, n, n, p.t0, p.tf, r.xf.data(), p.integrator, ws, obs);
-    if (rec.size() > 0) pipe.submit(std::move(rec));
-    map = pipe.finish();
+    if (rec.size() > 0) pipe->submit(std::move(rec));
+    guard.pipe = nullptr;  // finish() waits for every job
+    map = pipe->finish();
   });
   require_success(name(), stats, p);
   add_stats(r, stats);
