@@ -42,8 +42,9 @@ class ThreadPool {
       for (int k = 0; k < workers; ++k) m_threads.emplace_back([this] { loop(); });
     } catch (const std::system_error& e) {
       stop();
-      throw Error(ErrorKind::invalid_input,
-                  fmt::format("backend 'parallel': could not start worker thread {} of {} ({})", m_threads.size() + 1, workers, e.what()));
+      throw Error(ErrorKind::unsupported, fmt::format("backend 'parallel': could not start worker thread {} of {} ({}); option threads "
+                                                      "asks for fewer",
+                                                      m_threads.size() + 1, workers, e.what()));
     }
   }
   ~ThreadPool() { stop(); }
