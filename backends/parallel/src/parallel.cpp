@@ -41,10 +41,11 @@ class ThreadPool {
     try {
       for (int k = 0; k < workers; ++k) m_threads.emplace_back([this] { loop(); });
     } catch (const std::system_error& e) {
+      const std::size_t started = m_threads.size();
       stop();
       throw Error(ErrorKind::unsupported, fmt::format("backend 'parallel': could not start worker thread {} of {} ({}); option threads "
                                                       "asks for fewer",
-                                                      m_threads.size() + 1, workers, e.what()));
+                                                      started + 1, workers, e.what()));
     }
   }
   ~ThreadPool() { stop(); }
