@@ -37,7 +37,10 @@ if [ "$native" = 1 ]; then
 fi
 say "build"
 targets="test_parallel test_cuda sens_table45 sens_stepwise_bench sens_cli sens_backend_cuda sens_backend_parallel sens_backend_dual sens_backend_hyperdual sens_backend_variational"
-for m in two_body two_body_j2 cr3bp; do ninja -C /tmp/b -t targets all 2>/dev/null | grep -q "^sens_model_$m:" && targets="$targets sens_model_$m"; done
+# (The list is read whole first: `ninja ... | grep -q` fails under pipefail when grep exits early,
+# which left two_body_j2 out of run 5.)
+all_targets=$(ninja -C /tmp/b -t targets all 2>/dev/null)
+for m in two_body two_body_j2 cr3bp; do grep -q "^sens_model_$m:" <<<"$all_targets" && targets="$targets sens_model_$m"; done
 ninja -C /tmp/b -j16 -k 0 $targets >>"$log" 2>&1 || { echo "BUILD FAILED (going on with what was built):"; grep -a -E "error|FAILED" -A3 "$log" | head -60; }
 say "built in $(( $(date +%s) - t0 )) s"
 if [ "$native" = 1 ]; then

@@ -121,9 +121,12 @@ int main(int argc, char** argv) {
          "eq6_stm_cuda,eq7_stm,eq6_stt_cuda,eq7_stt,eq6_stm_parallel,eq6_stt_parallel,"
          "stm_cuda_gpu_ms,stm_cuda_tail_ms,stt_cuda_gpu_ms,stt_cuda_tail_ms,stm_err_cuda,stt_err_cuda,stm_err_parallel,stt_err_parallel,"
          "stm_parallel_tree_s,stt_parallel_tree_s,stm_cuda_tree_s,stt_cuda_tree_s,stm_err_cuda_tree,stt_err_cuda_tree,"
-         "stm_cuda_tree_tail_ms,stt_cuda_tree_tail_ms\n";
-  std::printf("%7s %7s | %7s | %7s %7s %7s | %7s %7s %7s | %6s %6s %6s %6s %6s | %6s %6s\n", "TOF[d]", "steps", "state", "STM var",
-              "STM par", "STM cud", "STT var", "STT par", "STT cud", "cSTM/s", "cSTT/s", "pSTT/s", "ptSTT/", "ctSTT/", "Eq6 1", "Eq6 2");
+         "stm_cuda_tree_tail_ms,stt_cuda_tree_tail_ms,stm_cuda_over_state_min,stt_cuda_over_state_min,stm_parallel_over_state_min,"
+         "stt_parallel_over_state_min\n";
+  // Ratios to state-only: medians of paired runs (cSTM/s ...), then ratios of minima (min: ...).
+  std::printf("%7s %7s | %7s | %7s %7s %7s | %7s %7s %7s | %6s %6s %6s | min: %5s %5s %5s | %6s %6s | %6s %6s\n", "TOF[d]", "steps", "state",
+              "STM var", "STM par", "STM cud", "STT var", "STT par", "STT cud", "cSTM/s", "cSTT/s", "pSTT/s", "cSTM", "cSTT", "pSTT", "ptSTT/",
+              "ctSTT/", "Eq6 1", "Eq6 2");
   for (double d : days) {
     const int rep_var = d >= 60 ? 1 : repeat;
     const Timed st = time_it(model, var, problem(d, 0), repeat + 2);
@@ -146,20 +149,31 @@ int main(int argc, char** argv) {
     }
     const double s = st.seconds;
     // The ratios to state-only are medians of paired runs (state-only, then the backend, again and
-    // again), so that the machine's drift between the two measurements cancels.
+    // again), so that the machine's drift between the two measurements cancels; beside them the
+    // ratio of the two minima over the same runs, the estimate least moved by interference from
+    // the rest of a shared machine (run 5 saw state-only times scatter by 10 %).
+    struct Ratio {
+      double median = NAN, of_minima = NAN;
+    };
     auto paired = [&](const sens::SensitivityBackend& b, const sens::Problem& q) {
       std::vector<double> r;
-      const int reps = d <= 25 ? 9 : 5;
+      double min_state = INFINITY, min_b = INFINITY;
+      const int reps = d <= 25 ? 15 : 7;
       for (int k = 0; k < reps; ++k) {
         const double a = sens::propagate(model, var, problem(d, 0)).seconds;
-        r.push_back(sens::propagate(model, b, q).seconds / a);
+        const double t = sens::propagate(model, b, q).seconds;
+        r.push_back(t / a);
+        min_state = std::min(min_state, a);
+        min_b = std::min(min_b, t);
       }
-      return median(r);
+      return Ratio{median(r), min_b / min_state};
     };
-    const double rc1 = with_cuda ? paired(cuda, problem(d, 1)) : NAN, rc2 = with_cuda ? paired(cuda, problem(d, 2)) : NAN;
-    const double rp1 = paired(par, problem(d, 1)), rp2 = paired(par, problem(d, 2));
+    const Ratio c1r = with_cuda ? paired(cuda, problem(d, 1)) : Ratio{}, c2r = with_cuda ? paired(cuda, problem(d, 2)) : Ratio{};
+    const Ratio p1r = paired(par, problem(d, 1)), p2r = paired(par, problem(d, 2));
+    const double rc1 = c1r.median, rc2 = c2r.median, rp1 = p1r.median, rp2 = p2r.median;
     out << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},"
-                       "{:.3f},{:.3f},{:.3f},{:.3f},{:.3e},{:.3e},{:.3e},{:.3e},{:.6f},{:.6f},{:.6f},{:.6f},{:.3e},{:.3e},{:.3f},{:.3f}\n",
+                       "{:.3f},{:.3f},{:.3f},{:.3f},{:.3e},{:.3e},{:.3e},{:.3e},{:.6f},{:.6f},{:.6f},{:.6f},{:.3e},{:.3e},{:.3f},{:.3f},"
+                       "{:.4f},{:.4f},{:.4f},{:.4f}\n",
                        d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp1, rp2,
                        v1.seconds / c1.seconds, v1.seconds / s, v2.seconds / c2.seconds,
                        v2.seconds / s, v1.seconds / p1.seconds, v2.seconds / p2.seconds, field(c1.diag, "GPU time "),
@@ -168,11 +182,11 @@ int main(int argc, char** argv) {
                        rel_diff(p1.result.stm, v1.result.stm), rel_diff(p2.result.stt, v2.result.stt), p1t.seconds, p2t.seconds,
                        c1t.seconds, c2t.seconds, with_cuda ? rel_diff(c1t.result.stm, v1.result.stm) : NAN,
                        with_cuda ? rel_diff(c2t.result.stt, v2.result.stt) : NAN, field(c1t.diag, "state integration "),
-                       field(c2t.diag, "state integration "));
+                       field(c2t.diag, "state integration "), c1r.of_minima, c2r.of_minima, p1r.of_minima, p2r.of_minima);
     out.flush();
-    std::printf("%7.2f %7ld | %7.4f | %7.4f %7.4f %7.4f | %7.3f %7.4f %7.4f | %6.3f %6.3f %6.3f %6.3f %6.3f | %6.2f %6.2f\n", d,
-                st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp2, p2t.seconds / s,
-                c2t.seconds / s, v1.seconds / c1.seconds, v2.seconds / c2.seconds);
+    std::printf("%7.2f %7ld | %7.4f | %7.4f %7.4f %7.4f | %7.3f %7.4f %7.4f | %6.3f %6.3f %6.3f | min: %5.3f %5.3f %5.3f | %6.3f %6.3f | %6.2f %6.2f\n",
+                d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp2, c1r.of_minima,
+                c2r.of_minima, p2r.of_minima, p2t.seconds / s, c2t.seconds / s, v1.seconds / c1.seconds, v2.seconds / c2.seconds);
     std::fflush(stdout);
   }
   if (with_cuda) {

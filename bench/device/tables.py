@@ -30,13 +30,15 @@ table("Table 4: state + STM [s]", [
     ("TOF [d]", "tof_days", "{:g}"), ("steps", "steps", "{:.0f}"), ("state only", "state_s", s),
     ("variational", "stm_variational_s", s), ("parallel", "stm_parallel_s", s), ("parallel tree", "stm_parallel_tree_s", s),
     ("cuda", "stm_cuda_s", s), ("cuda tree", "stm_cuda_tree_s", s),
-    ("cuda / state (paired)", "stm_cuda_over_state", r3), ("parallel / state (paired)", "stm_parallel_over_state", r3),
+    ("cuda / state (paired)", "stm_cuda_over_state", r3), ("cuda / state (minima)", "stm_cuda_over_state_min", r3),
+    ("parallel / state (paired)", "stm_parallel_over_state", r3), ("parallel / state (minima)", "stm_parallel_over_state_min", r3),
     ("Eq. 6 (var / cuda)", "eq6_stm_cuda", "{:.2f}"), ("Eq. 7 (var / state)", "eq7_stm", "{:.2f}")])
 table("Table 5: state + STM + STT [s]", [
     ("TOF [d]", "tof_days", "{:g}"), ("state only", "state_s", s), ("variational", "stt_variational_s", "{:.3f}"),
     ("parallel", "stt_parallel_s", s), ("parallel tree", "stt_parallel_tree_s", s), ("cuda", "stt_cuda_s", s),
     ("cuda tree", "stt_cuda_tree_s", s), ("cuda / state (paired)", "stt_cuda_over_state", r3),
-    ("parallel / state (paired)", "stt_parallel_over_state", r3), ("Eq. 6 (var / cuda)", "eq6_stt_cuda", "{:.2f}"),
+    ("cuda / state (minima)", "stt_cuda_over_state_min", r3), ("parallel / state (paired)", "stt_parallel_over_state", r3),
+    ("parallel / state (minima)", "stt_parallel_over_state_min", r3), ("Eq. 6 (var / cuda)", "eq6_stt_cuda", "{:.2f}"),
     ("Eq. 7 (var / state)", "eq7_stt", "{:.2f}")])
 table("Tail and accuracy (cuda, against variational)", [
     ("TOF [d]", "tof_days", "{:g}"), ("STM GPU [ms]", "stm_cuda_gpu_ms", "{:.2f}"), ("STM tail [ms]", "stm_cuda_tail_ms", "{:.3f}"),
