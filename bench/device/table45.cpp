@@ -4,7 +4,7 @@
 // `parallel` (CPU threads) and `cuda` (CPU + GPU), and the speedups of the seed's Eq. 6
 // (variational / cuda) and Eq. 7 (variational / state only, the ceiling).
 //
-// Usage: sens_table45 [--csv FILE] [--days 4.25,17,...] [--repeat N] [--quick]
+// Usage: sens_table45 [--csv FILE] [--days 4.25,17,...] [--repeat N] [--no-cuda] [--no-sweep]
 // Times are wall-clock medians of N runs (sens::propagate's Result::seconds) after a warm-up run
 // of each backend (NVRTC compile or cache load, module load, buffer allocation stay out).
 #include <algorithm>
@@ -73,12 +73,13 @@ int main(int argc, char** argv) {
   std::string csv = "table45.csv";
   std::vector<double> days = {4.25, 17, 25, 68, 100, 136, 200};
   int repeat = 3;
-  bool with_cuda = true;
+  bool with_cuda = true, sweep = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--csv" && i + 1 < argc) csv = argv[++i];
     else if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (a == "--no-cuda") with_cuda = false;
+    else if (a == "--no-sweep") sweep = false;
     else if (a == "--days" && i + 1 < argc) {
       days.clear();
       std::string s = argv[++i];
@@ -189,7 +190,7 @@ int main(int argc, char** argv) {
                 c2r.of_minima, p2r.of_minima, p2t.seconds / s, c2t.seconds / s, v1.seconds / c1.seconds, v2.seconds / c2.seconds);
     std::fflush(stdout);
   }
-  if (with_cuda) {
+  if (with_cuda && sweep) {
     for (double d : {17.0, 200.0})
       for (int order : {1, 2}) {
         const auto r = sens::propagate(model, cuda, problem(d, order));
