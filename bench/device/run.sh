@@ -58,6 +58,7 @@ for mo in two_body:1 two_body:2 two_body_j2:1 two_body_j2:2 cr3bp:1 cr3bp:2 orbi
 done
 for p in $pids; do wait $p; done
 say "compiled after $(( $(date +%s) - t0 )) s; cache: $(ls $SENS_CACHE_DIR/cuda | wc -l) modules"
+if [ "${BENCH_ONLY:-0}" != 1 ]; then  # BENCH_ONLY=1: the benchmark alone (little device time left)
 say "tests"
 (cd /tmp/b && timeout ${TEST_TIMEOUT:-150} ./bin/test_cuda --gtest_filter=-CudaNvrtc.CompilesTheKernelsOfEveryModel*; r1=$?; ./bin/test_parallel; exit $(( r1 | $? ))) > "$OUT/tests.log" 2>&1; trc=$?
 grep -E "^\[ +(OK|FAILED|SKIPPED|PASSED) +\]|\[ (100 revs|cpu/gpu|diag) \]|Failure|Expected|Which is" "$OUT/tests.log" | head -80
@@ -84,6 +85,7 @@ cli=/tmp/b/bin/sens
   $cli validate --model cr3bp --state 0.8234,0,0,0,0.1263,0 --tof 2.7 --order 2 --backends hyperdual,cuda
 } > "$OUT/validate.log" 2>&1
 cat "$OUT/validate.log" | grep -v "^  " | head -60
+fi
 say "benchmark after $(( $(date +%s) - t0 )) s"
 timeout ${BENCH_TIMEOUT:-240} /tmp/b/bin/sens_table45 --csv "$OUT/table45.csv" ${SENS_BENCH_ARGS:-} 2>&1 | tee "$OUT/bench.log"
 if [ "$native" = 1 ]; then
