@@ -52,7 +52,9 @@ export SENS_CACHE_DIR=/tmp/sens-cache
 say "NVRTC: compiling every model's kernels in parallel into the module cache"
 arch=$(nvidia-smi --query-gpu=compute_cap --format=csv,noheader | head -n 1 | tr -d '.')
 pids=""
-for mo in two_body:1 two_body:2 two_body_j2:1 two_body_j2:2 cr3bp:1 cr3bp:2 orbit_raising:1 orbit_raising:2 shuttle_reentry:1 shuttle_reentry:2; do
+mods="two_body:1 two_body:2 two_body_j2:1 two_body_j2:2 cr3bp:1 cr3bp:2 orbit_raising:1 orbit_raising:2 shuttle_reentry:1 shuttle_reentry:2"
+[ "${BENCH_ONLY:-0}" = 1 ] && mods="two_body:1 two_body:2"
+for mo in $mods; do
   SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda --gtest_filter=CudaNvrtc.PopulateCacheWhenAsked >>"$log" 2>&1 &
   pids="$pids $!"
 done
