@@ -308,7 +308,7 @@ struct StateRhs {
 }  // namespace
 
 std::string_view ParallelBackend::description() const {
-  return "the seed's per-step algorithm on CPU threads: state on one thread, per-step STM/STT maps and their tree "
+  return "the seed's per-step algorithm on CPU threads: state on one thread, per-step STM/STT maps and their chain-rule "
          "reduction on the others";
 }
 
