@@ -115,5 +115,5 @@ int main(int argc, char** argv) {
     std::printf("  order %d %-36s %9.3f us  (%.2fx faster)\n", order, "compose_map_fixed<6>", 1e6 * t_fixed, t_entry / t_fixed);
     std::printf("  order %d %-36s %9.3f us  (%.1f state steps)\n", order, "work per step (map + fixed compose)", 1e6 * work, work / t_state);
   }
-  return sink == 12345.0 ? 1 : 0;
+  return 0;  // (the volatile sink keeps the folds from being optimised away)
 }
