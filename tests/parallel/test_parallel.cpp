@@ -180,6 +180,23 @@ TEST(Parallel, RefusesBadOptionsAndOrders) {
   EXPECT_THROW((void)run(par, c, p), sens::Error);
 }
 
+// Backwards in time and from t0 != 0 (the tail hand-offs estimate the steps left from the mean
+// signed step): the same results as `dual`, with the tail active (12 periods).
+TEST(Parallel, BackwardsAndFromANonzeroStartTime) {
+  sens::backends::ParallelBackend par;
+  sens::backends::DualBackend dual;
+  const Case c = all_cases()[0];
+  for (const auto& [t0, tf] : std::vector<std::pair<double, double>>{{0.0, -12 * c.tof}, {5000.0, 5000.0 + 12 * c.tof}, {1e4, 1e4 - 12 * c.tof}}) {
+    auto p = problem_for(c, 1);
+    p.t0 = t0;
+    p.tf = tf;
+    const auto ref = run(dual, c, p);
+    ASSERT_GT(ref.steps, 2000);
+    p.options = {{"threads", "3"}};
+    expect_same(run(par, c, p), ref, 1e-11, "t0 " + std::to_string(t0) + " tf " + std::to_string(tf));
+  }
+}
+
 // A harmonic oscillator whose right-hand side throws past t = 5: on the derivative scalars only
 // (the workers' re-taken steps fail) or on double too (the integration itself fails).
 template <bool InDouble>
