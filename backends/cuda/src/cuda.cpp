@@ -544,8 +544,7 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
     // the chunks are the same as `parallel`'s.
     long limit = nsub;
     if (tail_nsub > 0 && tail_nsub < nsub) {
-      const double t_next = tj + hj, mean_h = (t_next - p.t0) / static_cast<double>(recorded);
-      if (mean_h != 0.0 && (p.tf - t_next) / mean_h < static_cast<double>(nsub)) limit = tail_nsub;
+      if (stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, recorded, static_cast<double>(nsub))) limit = tail_nsub;
     }
     if (filled >= limit && filled % 16 == 0) {
       const auto h0 = std::chrono::steady_clock::now();

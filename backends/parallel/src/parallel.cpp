@@ -375,8 +375,7 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
       // default nsub and tail_nsub, multiples of 16, the chunks stay those of the cuda backend.
       long limit = nsub;
       if (tail_nsub > 0 && tail_nsub < nsub) {
-        const double t_next = tj + hj, mean_h = (t_next - p.t0) / static_cast<double>(++recorded);
-        if (mean_h != 0.0 && (p.tf - t_next) / mean_h < static_cast<double>(nsub) * workers) limit = tail_nsub;
+        if (stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, ++recorded, static_cast<double>(nsub) * workers)) limit = tail_nsub;
       }
       if (rec.size() >= limit && rec.size() % limit == 0) {
         pipe->submit(std::move(rec));

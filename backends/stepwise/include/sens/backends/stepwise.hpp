@@ -340,9 +340,10 @@ SENS_HD inline void copy_map(int w, int order, const double* from, double* to) {
 // out = maps[count-1] o ... o maps[0], each product "step map o running product" (compose_map),
 // so that the right factor of every product is the running product and the left one a single
 // step's near-identity map (docs/gpu.md, "Accuracy"). tmp: map_size scratch; out must not alias
-// maps or tmp. This is the first level of reduce=chunked on the CPU (`parallel`, one chunk of
-// `chunk` steps per call); the GPU's sens_chunks does the same products with one block per chunk
-// and one thread per output entry (the compose_*_entry functions above), so the bits agree.
+// maps or tmp. This is the first level of reduce=chunked: the GPU's sens_chunks does the same
+// products with one block per chunk and one thread per output entry (the compose_*_entry
+// functions above), and `parallel` the same products (compose_map_fixed) as each step's map is
+// made, without storing the maps; the tests rebuild the GPU's result with it.
 SENS_HD inline void fold_range(int w, int order, const double* maps, long long count, double* out, double* tmp) {
   const int ms = map_size(w, order);
   double* acc = out;

@@ -39,6 +39,14 @@ struct StepRecords {
   }
 };
 
+// The tail hand-off test of `parallel` and `cuda` (option tail_nsub): true when the steps left
+// from t_next to tf, estimated from the mean signed step of the `recorded` >= 1 steps since t0,
+// are fewer than `horizon`.
+inline bool fewer_steps_left_than(double t0, double tf, double t_next, long recorded, double horizon) {
+  const double mean_h = (t_next - t0) / static_cast<double>(recorded);
+  return mean_h != 0.0 && (tf - t_next) / mean_h < horizon;
+}
+
 // Calls fn(integral_constant W) for the extended width w = n + m (1..SENS_MAX_WIDTH).
 template <class Fn>
 decltype(auto) with_width(int w, Fn&& fn) {
