@@ -542,10 +542,9 @@ Result CudaBackend::propagate(const Dynamics& d, const Problem& p) const {
     // sub-trajectory) hand off every tail_nsub steps instead: the work left after the integration
     // ends is then one short sub-trajectory's latency. Hand-offs stay at multiples of 16 steps, so
     // the chunks are the same as `parallel`'s.
-    long limit = nsub;
-    if (tail_nsub > 0 && tail_nsub < nsub) {
-      if (stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, recorded, static_cast<double>(nsub))) limit = tail_nsub;
-    }
+    const bool tail = tail_nsub > 0 && tail_nsub < nsub &&
+                      stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, recorded, static_cast<double>(nsub));
+    const long limit = tail ? tail_nsub : nsub;
     if (filled >= limit && filled % 16 == 0) {
       const auto h0 = std::chrono::steady_clock::now();
       Slot& s = ds.slot(cur);

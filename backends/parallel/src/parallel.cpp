@@ -373,10 +373,10 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
       }
       // Near the end hand off every tail_nsub steps (the cuda backend's tail_nsub): with the
       // default nsub and tail_nsub, multiples of 16, the chunks stay those of the cuda backend.
-      long limit = nsub;
-      if (tail_nsub > 0 && tail_nsub < nsub) {
-        if (stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, ++recorded, static_cast<double>(nsub) * workers)) limit = tail_nsub;
-      }
+      ++recorded;
+      const bool tail = tail_nsub > 0 && tail_nsub < nsub &&
+                        stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, recorded, static_cast<double>(nsub) * workers);
+      const long limit = tail ? tail_nsub : nsub;
       if (rec.size() >= limit && rec.size() % limit == 0) {
         pipe->submit(std::move(rec));
         fresh();
