@@ -58,29 +58,23 @@ int main(int argc, char** argv) {
   p.tf = days * 86400.0;
   p.order = 0;
   p.integrator.rtol = p.integrator.atol = 1e-14;
-  p.record_mesh = true;
   sens::backends::VariationalBackend var;
-  sens::Result state = sens::propagate(model, var, p);
-  const long steps = static_cast<long>(state.mesh_t.size());
-  p.record_mesh = false;
 
-  // The recorded states x_j (re-integrated here step by step on the recorded mesh).
+  // The mesh (t_j, h_j, x_j) of the state integration, as `parallel` records it.
   const int n = 6;
-  std::vector<double> xs(static_cast<std::size_t>(steps) * n);
+  sens::stepwise::StepRecords rec;
+  rec.n = n;
   {
     struct F {
       const sens::Dynamics& d;
       void operator()(double t, const double* x, double* dx) const { d.rhs(t, x, nullptr, dx); }
     } f{model};
-    long j = 0;
-    auto obs = [&](double, double, const double* xj, const double*) {
-      if (j < steps) std::copy(xj, xj + n, xs.begin() + j * n);
-      ++j;
-    };
+    auto obs = [&](double tj, double hj, const double* xj, const double*) { rec.push(tj, hj, xj); };
     std::vector<double> x(p.x0);
     sens::Rk87Workspace<double> ws(n);
     (void)sens::rk87_integrate(f, n, n, p.t0, p.tf, x.data(), p.integrator, ws, obs);
   }
+  const long steps = rec.size();
 
   const double t_state = median_seconds(repeat, [&] { (void)sens::propagate(model, var, p); }) / steps;
   std::printf("seed orbit, %g days, %ld steps, one thread; medians of %d runs\n", days, steps, repeat);
@@ -92,8 +86,7 @@ int main(int argc, char** argv) {
     std::vector<double> maps(static_cast<std::size_t>(steps) * ms), acc(ms), next(ms);
     const double t_map = median_seconds(repeat, [&] {
                            for (long j = 0; j < steps; ++j)
-                             sens::stepwise::step_map_cpu<6>(model, order, state.mesh_t[j], state.mesh_h[j], xs.data() + j * n, nullptr,
-                                                             maps.data() + j * ms);
+                             sens::stepwise::step_map_cpu<6>(model, order, rec.t[j], rec.h[j], rec.x.data() + j * n, nullptr, maps.data() + j * ms);
                          }) /
                          steps;
     auto fold = [&](auto compose) {
