@@ -19,9 +19,8 @@
 // Usage: sens_accuracy_study OUT_DIR [--x0=X] [--stt-min-exp=K] [--no-stt]
 // Writes OUT_DIR/{scalar_first,scalar_second,stm,stt}.csv and OUT_DIR/summary.md; an exact zero
 // error is written as 0 (the plots draw it at a floor).
-#include "bench_support.hpp"
+#include <fmt/format.h>
 
-#include <sens/compare.hpp>
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -32,22 +31,22 @@
 #include <iostream>
 #include <map>
 #include <numbers>
-#include <sstream>
-#include <string>
-#include <vector>
-
-#include <fmt/format.h>
-
 #include <sens/backends/complex_step.hpp>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/finite_difference.hpp>
 #include <sens/backends/hyperdual.hpp>
 #include <sens/backends/variational.hpp>
+#include <sens/compare.hpp>
 #include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench_support.hpp"
 
 namespace {
 
@@ -110,7 +109,8 @@ double rel_err(double approx, double ref) { return std::abs(approx - ref) / std:
 // Steps 10^(-k / per_decade) from 1e-1 down to 10^(-last_exp).
 std::vector<double> steps(int per_decade, int last_exp) {
   std::vector<double> h;
-  for (int k = per_decade; k <= last_exp * per_decade; ++k) h.push_back(std::pow(10.0, -static_cast<double>(k) / per_decade));
+  for (int k = per_decade; k <= last_exp * per_decade; ++k)
+    h.push_back(std::pow(10.0, -static_cast<double>(k) / per_decade));
   return h;
 }
 

@@ -3,10 +3,9 @@
 
 #include <cstring>
 #include <numbers>
+#include <sens/elements.hpp>
 #include <string>
 #include <vector>
-
-#include <sens/elements.hpp>
 
 namespace sens_bench {
 

@@ -12,19 +12,18 @@
 //   dual+kahan, fold+kahan   the same two with compensated (Kahan) summation of each step's update
 //                  Phi + increment: candidates, not what the backends do.
 // Usage: sens_fold_accuracy [REVOLUTIONS=100]
+#include <quadmath.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <vector>
-
-#include <quadmath.h>
-
 #include <sens/backends/stepwise.hpp>
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/elements.hpp>
 #include <sens/integrator/rk87.hpp>
 #include <sens/models/two_body.hpp>
+#include <vector>
 
 namespace {
 
@@ -36,7 +35,9 @@ struct TwoBodyRhs {  // the model's own source (models/two_body.hpp), for any sc
   void operator()(double t, const S* x, const S* u, S* dx) const {
     sens::models::TwoBody::rhs<S>(t, x, u, &mu, dx);
   }
-  void operator()(double t, const double* x, double* dx) const { (*this)(t, x, static_cast<const double*>(nullptr), dx); }
+  void operator()(double t, const double* x, double* dx) const {
+    (*this)(t, x, static_cast<const double*>(nullptr), dx);
+  }
 };
 
 // z = (x, Phi row-major): x' = f(x), Phi' = A(x) Phi, A = [0 I; G 0], G = mu (3 r r^T / r^5 - I / r^3).
@@ -156,7 +157,7 @@ int main(int argc, char** argv) {
         for (int c = 0; c < 6; ++c) x[i].d[c] = phi[i * 6 + c];
       }
       sens::stepwise::rk87_take_step_increment(f, 6, ts[j], hs[j], static_cast<const sens::Dual<6>*>(x),
-                                                static_cast<const sens::Dual<6>*>(nullptr), dx, k, y);
+                                               static_cast<const sens::Dual<6>*>(nullptr), dx, k, y);
       for (int e = 0; e < 36; ++e) {
         if (kahan) {
           kahan_add(phi[e], comp[e], dx[e / 6].d[e % 6]);
@@ -190,7 +191,9 @@ int main(int argc, char** argv) {
     return plus_identity(d);
   };
 
-  std::printf("seed orbit, %g revolutions, %ld steps at rtol = atol = 1e-14; STM error against the quad-precision product\n", revs, steps);
+  std::printf(
+      "seed orbit, %g revolutions, %ld steps at rtol = atol = 1e-14; STM error against the quad-precision product\n",
+      revs, steps);
   std::printf("  %-14s %.3e\n", "dual", error(dual(false)));
   std::printf("  %-14s %.3e\n", "fold", error(chunked(1)));
   for (long c : {8L, 16L, 32L, 128L}) std::printf("  chunked %-6ld %.3e\n", c, error(chunked(c)));

@@ -35,8 +35,8 @@
 //                               (for profiling one benchmark alone)
 // The tables use, per benchmark, the median over repetitions of the CPU time per iteration
 // (--benchmark_repetitions=N; with one repetition, that one value).
-#include "bench_support.hpp"
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -48,8 +48,9 @@
 #include <numbers>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
+
+#include "bench_support.hpp"
 
 // Odeint's steppers copy default-constructed std::array buffers (m_x_tmp, m_F) when a controlled
 // stepper is made; g++ 12 flags that copy of Boost's own members as -Wuninitialized.
@@ -74,18 +75,17 @@ namespace {
 
 constexpr double k_day = 86400.0;
 using sens_bench::k_mu;
-constexpr double k_tol = 1e-14;       // rtol = atol, the seed's "unitless tolerance"
+constexpr double k_tol = 1e-14;  // rtol = atol, the seed's "unitless tolerance"
 
 // The seed's Table 4 / Table 5 CPU seconds (state only, state + STM, state + STM + STT), for the
 // ratio columns of the markdown; "-" where a row is missing.
 struct SeedRow {
   double tof, state4, stm, state5, stt;
 };
-constexpr SeedRow k_seed_rows[] = {
-    {4.25, 0.10, 0.38, 0.10, 3.58},    {17.0, 0.39, 1.52, 0.39, 14.29},
-    {25.0, 0.58, 2.29, 0.59, 21.63},   {68.0, 1.54, 6.11, 1.53, 56.10},
-    {100.0, 2.32, 9.15, 2.31, 85.00},  {136.0, 3.09, 12.19, 3.06, 112.50},
-    {200.0, 4.54, 17.86, 4.48, 167.70}};
+constexpr SeedRow k_seed_rows[] = {{4.25, 0.10, 0.38, 0.10, 3.58},    {17.0, 0.39, 1.52, 0.39, 14.29},
+                                   {25.0, 0.58, 2.29, 0.59, 21.63},   {68.0, 1.54, 6.11, 1.53, 56.10},
+                                   {100.0, 2.32, 9.15, 2.31, 85.00},  {136.0, 3.09, 12.19, 3.06, 112.50},
+                                   {200.0, 4.54, 17.86, 4.48, 167.70}};
 
 using sens_bench::seed_state;
 
@@ -189,7 +189,7 @@ struct SttSystem {
     const double* psi = x.data() + 42;
     double* dpsi = dx.data() + 42;
     const double r2 = geo.r[0] * geo.r[0] + geo.r[1] * geo.r[1] + geo.r[2] * geo.r[2];
-    const double c3 = 3.0 * mu * geo.inv_r3 / r2;        // 3 mu / r^5
+    const double c3 = 3.0 * mu * geo.inv_r3 / r2;           // 3 mu / r^5
     const double c15 = 15.0 * mu * geo.inv_r3 / (r2 * r2);  // 15 mu / r^7
     double t[3][3][3];
     for (int i = 0; i < 3; ++i)
@@ -237,7 +237,8 @@ OdeintRun integrate(const std::vector<double>& x0, double tf) {
   // The same error criterion as sens (|err_i| <= atol + rtol |x_i|): odeint's default checker also
   // adds rtol |h dx_i/dt| to the scale (a_dxdt = 1), which loosens it and saves ~9% of the steps.
   using stepper_t = odeint::runge_kutta_fehlberg78<state_t<N>>;
-  using checker_t = odeint::default_error_checker<double, typename stepper_t::algebra_type, typename stepper_t::operations_type>;
+  using checker_t =
+      odeint::default_error_checker<double, typename stepper_t::algebra_type, typename stepper_t::operations_type>;
   odeint::controlled_runge_kutta<stepper_t> stepper(checker_t(k_tol, k_tol, 1.0, 0.0));
   run.steps = static_cast<long>(odeint::integrate_adaptive(stepper, sys, x, 0.0, tf, 10.0));
   run.x.assign(x.begin(), x.end());
@@ -378,8 +379,7 @@ const std::vector<std::array<std::string, 3>>& backend_rows() {
   return rows;
 }
 
-std::string markdown(const Tables& tb, const std::string& host, const std::string& note,
-                     const std::string& revision) {
+std::string markdown(const Tables& tb, const std::string& host, const std::string& note, const std::string& revision) {
   std::ostringstream o;
   o << "# Propagation benchmark on `" << host << "`\n\n";
   o << "Seed orbit (a = 8300 km, e = 0.49, i = 35 deg, argp = 9 deg, RAAN = 20 deg, nu = 0), two-body, "
@@ -390,7 +390,8 @@ std::string markdown(const Tables& tb, const std::string& host, const std::strin
   o << "## sens `variational` vs Boost.Odeint `runge_kutta_fehlberg78` (hand-written variational equations)\n\n";
   o << "| TOF (days) | sens state (s) | sens STM (s) | sens STT (s) | sens STM/state | sens STT/state | "
        "odeint state (s) | odeint STM (s) | odeint STT (s) | odeint STM/state | odeint STT/state | "
-       "odeint state / sens state | seed CPU STM/state | seed CPU STT/state | steps sens | steps odeint (state/STM/STT) |\n";
+       "odeint state / sens state | seed CPU STM/state | seed CPU STT/state | steps sens | steps odeint "
+       "(state/STM/STT) |\n";
   o << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (double d : tb.rows) {
     const double s0 = tb.t("sens.variational", "state", d), s1 = tb.t("sens.variational", "stm", d),
@@ -409,11 +410,10 @@ std::string markdown(const Tables& tb, const std::string& host, const std::strin
       return s ? fmt::format("{:.0f}", s->steps) : std::string("-");
     };
     o << "| " << tof_label(d) << " | " << fmt_s(s0) << " | " << fmt_s(s1) << " | " << fmt_s(s2) << " | "
-      << fmt_r(s1 / s0) << " | " << fmt_r(s2 / s0) << " | " << fmt_s(o0) << " | " << fmt_s(o1) << " | "
-      << fmt_s(o2) << " | " << fmt_r(o1 / o0) << " | " << fmt_r(o2 / o0) << " | " << fmt_r(o0 / s0) << " | "
-      << fmt_r(seed1) << " | " << fmt_r(seed2) << " | " << steps("sens.variational", "state") << " | "
-      << steps("odeint.rkf78", "state") << "/" << steps("odeint.rkf78", "stm") << "/" << steps("odeint.rkf78", "stt")
-      << " |\n";
+      << fmt_r(s1 / s0) << " | " << fmt_r(s2 / s0) << " | " << fmt_s(o0) << " | " << fmt_s(o1) << " | " << fmt_s(o2)
+      << " | " << fmt_r(o1 / o0) << " | " << fmt_r(o2 / o0) << " | " << fmt_r(o0 / s0) << " | " << fmt_r(seed1) << " | "
+      << fmt_r(seed2) << " | " << steps("sens.variational", "state") << " | " << steps("odeint.rkf78", "state") << "/"
+      << steps("odeint.rkf78", "stm") << "/" << steps("odeint.rkf78", "stt") << " |\n";
   }
   o << "\nTargets (issue 2, one core): odeint state / sens state >= 1.25; sens STM/state <= 3.0; "
        "sens STT/state <= 12.\n\n";
@@ -428,9 +428,12 @@ std::string markdown(const Tables& tb, const std::string& host, const std::strin
     std::sort(v.begin(), v.end());
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   };
-  const double speed = median_of([&](double d) { return tb.t("odeint.rkf78", "state", d) / tb.t("sens.variational", "state", d); });
-  const double stm = median_of([&](double d) { return tb.t("sens.variational", "stm", d) / tb.t("sens.variational", "state", d); });
-  const double stt = median_of([&](double d) { return tb.t("sens.variational", "stt", d) / tb.t("sens.variational", "state", d); });
+  const double speed =
+      median_of([&](double d) { return tb.t("odeint.rkf78", "state", d) / tb.t("sens.variational", "state", d); });
+  const double stm =
+      median_of([&](double d) { return tb.t("sens.variational", "stm", d) / tb.t("sens.variational", "state", d); });
+  const double stt =
+      median_of([&](double d) { return tb.t("sens.variational", "stt", d) / tb.t("sens.variational", "state", d); });
   auto verdict = [](double v, double target, bool at_least) {
     if (std::isnan(v)) return std::string("not measured");
     return (at_least ? v >= target : v <= target) ? std::string("met") : std::string("missed");
@@ -447,8 +450,8 @@ std::string markdown(const Tables& tb, const std::string& host, const std::strin
                  *s2 = tb.get("odeint.rkf78", "stt", d);
     if (!s0 || s0->steps <= 0) continue;
     const double per0 = s0->median() / s0->steps;
-    o << (first ? "" : "; ") << tof_label(d) << " d: "
-      << (s1 && s1->steps > 0 ? fmt_r(s1->median() / s1->steps / per0) : std::string("-")) << " / "
+    o << (first ? "" : "; ") << tof_label(d)
+      << " d: " << (s1 && s1->steps > 0 ? fmt_r(s1->median() / s1->steps / per0) : std::string("-")) << " / "
       << (s2 && s2->steps > 0 ? fmt_r(s2->median() / s2->steps / per0) : std::string("-"));
     first = false;
   }
@@ -540,9 +543,8 @@ int main(int argc, char** argv) {
       continue;
     }
     if (i > 0 && (take_flag(argv[i], "--sens_csv", csv_path) || take_flag(argv[i], "--sens_md", md_path) ||
-                  take_flag(argv[i], "--sens_rows", rows_arg) ||
-                  take_flag(argv[i], "--sens_fd_stt_max_days", fd_max) || take_flag(argv[i], "--sens_note", note) ||
-                  take_flag(argv[i], "--sens_revision", revision))) {
+                  take_flag(argv[i], "--sens_rows", rows_arg) || take_flag(argv[i], "--sens_fd_stt_max_days", fd_max) ||
+                  take_flag(argv[i], "--sens_note", note) || take_flag(argv[i], "--sens_revision", revision))) {
       continue;
     }
     rest.push_back(argv[i]);
@@ -573,10 +575,12 @@ int main(int argc, char** argv) {
     add("odeint.rkf78/stt/" + l, [d](benchmark::State& st) { bench_odeint<258, baseline::SttSystem>(st, d); });
     add("sens.dual/stm/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.dual, d, 1, {}); });
     add("sens.complex_step/stm/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.complex_step, d, 1, {}); });
-    add("sens.hyperdual/stt/" + l,
-        [&f, d](benchmark::State& st) { bench_sens(st, &f.hyperdual, d, 2, Opts{{"mode", "vector"}}); });
-    add("sens.hyperdual/stt_pairs/" + l,
-        [&f, d](benchmark::State& st) { bench_sens(st, &f.hyperdual, d, 2, Opts{{"mode", "pairs"}}); });
+    add("sens.hyperdual/stt/" + l, [&f, d](benchmark::State& st) {
+      bench_sens(st, &f.hyperdual, d, 2, Opts{{"mode", "vector"}});
+    });
+    add("sens.hyperdual/stt_pairs/" + l, [&f, d](benchmark::State& st) {
+      bench_sens(st, &f.hyperdual, d, 2, Opts{{"mode", "pairs"}});
+    });
     add("sens.fd_cd5/stm/" + l, [&f, d](benchmark::State& st) {
       bench_sens(st, &f.finite_difference, d, 1, Opts{{"stencil", "5"}, {"mesh", "frozen"}});
     });

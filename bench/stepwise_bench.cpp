@@ -11,9 +11,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
-#include <vector>
-
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/elements.hpp>
@@ -21,6 +18,8 @@
 #include <sens/integrator/rk87.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -43,8 +42,10 @@ int main(int argc, char** argv) {
   int repeat = 7;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--days" && i + 1 < argc) days = std::atof(argv[++i]);
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    if (a == "--days" && i + 1 < argc)
+      days = std::atof(argv[++i]);
+    else if (a == "--repeat" && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
     else {
       std::fprintf(stderr, "usage: sens_stepwise_bench [--days D] [--repeat N]\n");
       return 2;
@@ -84,29 +85,38 @@ int main(int argc, char** argv) {
   for (int order : {1, 2}) {
     const int ms = sens::stepwise::map_size(n, order);
     std::vector<double> maps(static_cast<std::size_t>(steps) * ms), acc(ms), next(ms);
-    const double t_map = median_seconds(repeat, [&] {
-                           for (long j = 0; j < steps; ++j)
-                             sens::stepwise::step_map_cpu<6>(model, order, rec.t[j], rec.h[j], rec.x.data() + j * n, nullptr, maps.data() + j * ms);
-                         }) /
-                         steps;
+    const double t_map =
+        median_seconds(repeat,
+                       [&] {
+                         for (long j = 0; j < steps; ++j)
+                           sens::stepwise::step_map_cpu<6>(model, order, rec.t[j], rec.h[j], rec.x.data() + j * n,
+                                                           nullptr, maps.data() + j * ms);
+                       }) /
+        steps;
     auto fold = [&](auto compose) {
-      return median_seconds(repeat, [&] {
-               std::copy(maps.begin(), maps.begin() + ms, acc.begin());
-               for (long j = 1; j < steps; ++j) {  // the left factor from cache, as in `parallel`'s chunks
-                 compose(maps.data() + (j % 16) * ms, acc.data(), next.data());
-                 acc.swap(next);
-               }
-               sink = sink + acc[0];
-             }) /
+      return median_seconds(repeat,
+                            [&] {
+                              std::copy(maps.begin(), maps.begin() + ms, acc.begin());
+                              for (long j = 1; j < steps;
+                                   ++j) {  // the left factor from cache, as in `parallel`'s chunks
+                                compose(maps.data() + (j % 16) * ms, acc.data(), next.data());
+                                acc.swap(next);
+                              }
+                              sink = sink + acc[0];
+                            }) /
              steps;
     };
-    const double t_entry = fold([&](const double* b, const double* a, double* o) { sens::stepwise::compose_map(n, order, b, a, o); });
-    const double t_fixed = fold([&](const double* b, const double* a, double* o) { sens::stepwise::compose_map_fixed<6>(order, b, a, o); });
+    const double t_entry =
+        fold([&](const double* b, const double* a, double* o) { sens::stepwise::compose_map(n, order, b, a, o); });
+    const double t_fixed = fold(
+        [&](const double* b, const double* a, double* o) { sens::stepwise::compose_map_fixed<6>(order, b, a, o); });
     const double work = t_map + t_fixed;
     std::printf("  order %d %-36s %9.3f us  (%.1f state steps)\n", order, "step map", 1e6 * t_map, t_map / t_state);
     std::printf("  order %d %-36s %9.3f us\n", order, "compose_map (entry functions)", 1e6 * t_entry);
-    std::printf("  order %d %-36s %9.3f us  (%.2fx faster)\n", order, "compose_map_fixed<6>", 1e6 * t_fixed, t_entry / t_fixed);
-    std::printf("  order %d %-36s %9.3f us  (%.1f state steps)\n", order, "work per step (map + fixed compose)", 1e6 * work, work / t_state);
+    std::printf("  order %d %-36s %9.3f us  (%.2fx faster)\n", order, "compose_map_fixed<6>", 1e6 * t_fixed,
+                t_entry / t_fixed);
+    std::printf("  order %d %-36s %9.3f us  (%.1f state steps)\n", order, "work per step (map + fixed compose)",
+                1e6 * work, work / t_state);
   }
   return 0;  // (the volatile sink keeps the folds from being optimised away)
 }

@@ -1,13 +1,12 @@
 #include "cli_input.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
-
-#include <fmt/format.h>
-
 #include <sens/elements.hpp>
 #include <sens/error.hpp>
 
@@ -23,7 +22,8 @@ std::string trim(const std::string& s) {
 
 double parse_number(const std::string& raw, const std::string& what) {
   const std::string text = trim(raw);
-  if (text.empty()) throw Error(ErrorKind::invalid_input, fmt::format("{}: expected a number, but an empty value was given", what));
+  if (text.empty())
+    throw Error(ErrorKind::invalid_input, fmt::format("{}: expected a number, but an empty value was given", what));
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
@@ -64,16 +64,21 @@ Problem build_problem(Dynamics& d, const ProblemArgs& a) {
     const auto [key, value] = parse_key_value(kv, "--param");
     d.set_parameter(key, parse_number(value, fmt::format("--param {}", key)));
   }
-  if (!std::isfinite(a.tof)) throw Error(ErrorKind::invalid_input, fmt::format("--tof: expected a finite time of flight, but {} was given", a.tof));
-  if (!std::isfinite(a.t0)) throw Error(ErrorKind::invalid_input, fmt::format("--t0: expected a finite initial time, but {} was given", a.t0));
+  if (!std::isfinite(a.tof))
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("--tof: expected a finite time of flight, but {} was given", a.tof));
+  if (!std::isfinite(a.t0))
+    throw Error(ErrorKind::invalid_input, fmt::format("--t0: expected a finite initial time, but {} was given", a.t0));
   Problem p;
   p.order = a.order;
   p.t0 = a.t0;
   p.tf = a.t0 + a.tof;
   p.integrator.rtol = parse_number(a.rtol, "--rtol");
   p.integrator.atol = parse_number(a.atol, "--atol");
-  if (!(p.integrator.rtol > 0)) throw Error(ErrorKind::invalid_input, fmt::format("--rtol must be positive, but {} was given", a.rtol));
-  if (!(p.integrator.atol > 0)) throw Error(ErrorKind::invalid_input, fmt::format("--atol must be positive, but {} was given", a.atol));
+  if (!(p.integrator.rtol > 0))
+    throw Error(ErrorKind::invalid_input, fmt::format("--rtol must be positive, but {} was given", a.rtol));
+  if (!(p.integrator.atol > 0))
+    throw Error(ErrorKind::invalid_input, fmt::format("--atol must be positive, but {} was given", a.atol));
   for (const auto& kv : a.options) {
     auto [key, value] = parse_key_value(kv, "--option");
     p.options[key] = value;
@@ -85,8 +90,10 @@ Problem build_problem(Dynamics& d, const ProblemArgs& a) {
     p.x0 = parse_list(a.state, "--state");
   } else if (!a.elements.empty()) {
     if (d.layout() != StateLayout::cartesian_mu) {
-      throw Error(ErrorKind::invalid_input, fmt::format("--elements needs a model whose state is Cartesian position and velocity about a body "
-                                                        "with parameter mu; model '{}' is not; use --state", d.name()));
+      throw Error(ErrorKind::invalid_input,
+                  fmt::format("--elements needs a model whose state is Cartesian position and velocity about a body "
+                              "with parameter mu; model '{}' is not; use --state",
+                              d.name()));
     }
     std::map<std::string, double> el;
     std::size_t start = 0;
@@ -96,14 +103,18 @@ Problem build_problem(Dynamics& d, const ProblemArgs& a) {
       const auto [key, value] = parse_key_value(item, "--elements");
       static const char* known[] = {"a", "e", "i", "raan", "argp", "nu"};
       if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
-        throw Error(ErrorKind::invalid_input, fmt::format("--elements: unknown element '{}'; expected a, e, i, raan, argp, nu (angles in degrees)", key));
+        throw Error(
+            ErrorKind::invalid_input,
+            fmt::format("--elements: unknown element '{}'; expected a, e, i, raan, argp, nu (angles in degrees)", key));
       }
       el[key] = parse_number(value, fmt::format("--elements {}", key));
       if (comma == std::string::npos) break;
       start = comma + 1;
     }
     for (const char* k : {"a", "e", "i", "raan", "argp", "nu"}) {
-      if (!el.count(k)) throw Error(ErrorKind::invalid_input, fmt::format("--elements: element '{}' is missing; give all of a, e, i, raan, argp, nu", k));
+      if (!el.count(k))
+        throw Error(ErrorKind::invalid_input,
+                    fmt::format("--elements: element '{}' is missing; give all of a, e, i, raan, argp, nu", k));
     }
     double mu = 0.0;
     const auto specs = d.parameter_specs();
@@ -115,7 +126,9 @@ Problem build_problem(Dynamics& d, const ProblemArgs& a) {
     const auto x = elements_to_cartesian(oe, mu);
     p.x0.assign(x.begin(), x.end());
   } else {
-    throw Error(ErrorKind::invalid_input, "an initial state is required: give --state x1,...,xn or --elements a=..,e=..,i=..,raan=..,argp=..,nu=..");
+    throw Error(
+        ErrorKind::invalid_input,
+        "an initial state is required: give --state x1,...,xn or --elements a=..,e=..,i=..,raan=..,argp=..,nu=..");
   }
   if (!a.control.empty()) p.u = parse_list(a.control, "--control");
   return p;

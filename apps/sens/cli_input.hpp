@@ -4,11 +4,10 @@
 
 #include <map>
 #include <optional>
-#include <string>
-#include <vector>
-
 #include <sens/dynamics.hpp>
 #include <sens/problem.hpp>
+#include <string>
+#include <vector>
 
 namespace sens::cli {
 

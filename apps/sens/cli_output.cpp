@@ -1,14 +1,13 @@
 #include "cli_output.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
-
-#include <fmt/format.h>
-
 #include <sens/error.hpp>
 
 namespace sens::cli {
@@ -30,7 +29,8 @@ nlohmann::json result_json(const std::string& model, const std::string& backend,
     j["stm"] = stm;
     if (r.m > 0 && !r.dxf_du.empty()) {
       nlohmann::json du = nlohmann::json::array();
-      for (int i = 0; i < n; ++i) du.push_back(std::vector<double>(r.dxf_du.begin() + i * r.m, r.dxf_du.begin() + (i + 1) * r.m));
+      for (int i = 0; i < n; ++i)
+        du.push_back(std::vector<double>(r.dxf_du.begin() + i * r.m, r.dxf_du.begin() + (i + 1) * r.m));
       j["dxf_du"] = du;
     }
   }
@@ -64,7 +64,9 @@ void write_output(const std::string& path, const std::string& text) {
   const fs::path tmp = target.parent_path() / (target.filename().string() + ".tmp-sens");
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(ErrorKind::invalid_input, fmt::format("cannot write '{}': the folder does not exist or is not writable", path));
+    if (!out)
+      throw Error(ErrorKind::invalid_input,
+                  fmt::format("cannot write '{}': the folder does not exist or is not writable", path));
     out << text;
     out.flush();
     if (!out) {
@@ -84,8 +86,8 @@ void write_output(const std::string& path, const std::string& text) {
 
 std::string summary_text(const std::string& model, const std::string& backend, const Result& r) {
   std::string s = fmt::format("model {}  backend {}  order {}\n", model, backend, r.order);
-  s += fmt::format("t0 = {:.17g}  tf = {:.17g}  steps = {} (rejected {})  rhs evaluations = {}  seconds = {:.6f}\n", r.t0, r.tf,
-                   r.steps, r.rejected_steps, r.rhs_evaluations, r.seconds);
+  s += fmt::format("t0 = {:.17g}  tf = {:.17g}  steps = {} (rejected {})  rhs evaluations = {}  seconds = {:.6f}\n",
+                   r.t0, r.tf, r.steps, r.rejected_steps, r.rhs_evaluations, r.seconds);
   s += "xf:";
   for (double v : r.xf) s += fmt::format(" {:.17g}", v);
   s += "\n";

@@ -1,12 +1,10 @@
 // sens CLI: results as JSON and as text, and writing files atomically.
 #pragma once
 
+#include <nlohmann/json.hpp>
+#include <sens/problem.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-
-#include <sens/problem.hpp>
 
 namespace sens::cli {
 

@@ -1,18 +1,17 @@
 // sens: the command-line tool. list, propagate, validate.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <string>
-#include <vector>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
-
 #include <sens/compare.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
 #include <sens/plugin/registry.hpp>
+#include <string>
+#include <vector>
 
 #include "cli_input.hpp"
 #include "cli_output.hpp"
@@ -24,11 +23,13 @@ using namespace sens;
 
 void add_problem_flags(CLI::App* cmd, cli::ProblemArgs& a, bool allow_order0) {
   cmd->add_option("--state", a.state, "initial state x1,...,xn");
-  cmd->add_option("--elements", a.elements, "initial orbital elements a=..,e=..,i=..,raan=..,argp=..,nu=.. (angles in degrees)");
+  cmd->add_option("--elements", a.elements,
+                  "initial orbital elements a=..,e=..,i=..,raan=..,argp=..,nu=.. (angles in degrees)");
   cmd->add_option("--control", a.control, "controls u1,...,um held constant over the propagation");
   cmd->add_option("--tof", a.tof, "time of flight in the model's time unit (negative: backwards)")->required();
   cmd->add_option("--t0", a.t0, "initial time (default 0)");
-  cmd->add_option("--order", a.order, allow_order0 ? "0: state, 1: + STM, 2: + STT (default 1)" : "1: STM, 2: + STT (default 1)")
+  cmd->add_option("--order", a.order,
+                  allow_order0 ? "0: state, 1: + STM, 2: + STT (default 1)" : "1: STM, 2: + STT (default 1)")
       ->check(CLI::Range(allow_order0 ? 0 : 1, 2));
   cmd->add_option("--rtol", a.rtol, "relative tolerance (default 1e-14)");
   cmd->add_option("--atol", a.atol, "absolute tolerance (default 1e-14)");
@@ -48,7 +49,8 @@ void add_problem_flags(CLI::App* cmd, cli::ProblemArgs& a, bool allow_order0) {
     } catch (const Error&) {
     }
   }
-  throw Error(ErrorKind::unsupported, fmt::format("{}; backends that compute order {}: {}", e.what(), order, names.empty() ? "none" : names));
+  throw Error(ErrorKind::unsupported,
+              fmt::format("{}; backends that compute order {}: {}", e.what(), order, names.empty() ? "none" : names));
 }
 
 Result run_one(const Registry& reg, const Dynamics& d, const SensitivityBackend& b, const Problem& p) {
@@ -63,7 +65,9 @@ Result run_one(const Registry& reg, const Dynamics& d, const SensitivityBackend&
 int cmd_list(const Registry& reg, bool json) {
   std::vector<PluginProblem> problems;
   const auto infos = reg.discover(&problems);
-  nlohmann::json out = {{"models", nlohmann::json::array()}, {"backends", nlohmann::json::array()}, {"problems", nlohmann::json::array()}};
+  nlohmann::json out = {{"models", nlohmann::json::array()},
+                        {"backends", nlohmann::json::array()},
+                        {"problems", nlohmann::json::array()}};
   std::string text;
   for (const auto& info : infos) {
     nlohmann::json j = {{"name", info.name}, {"description", info.description}, {"path", info.path.string()}};
@@ -75,12 +79,14 @@ int cmd_list(const Registry& reg, bool json) {
         nlohmann::json ps = nlohmann::json::array();
         std::string ptext;
         for (const auto& s : d->parameter_specs()) {
-          ps.push_back({{"name", s.name}, {"default", s.default_value}, {"unit", s.unit}, {"description", s.description}});
+          ps.push_back(
+              {{"name", s.name}, {"default", s.default_value}, {"unit", s.unit}, {"description", s.description}});
           ptext += fmt::format(" {}={:g} [{}]", s.name, s.default_value, s.unit);
         }
         j["parameters"] = ps;
         out["models"].push_back(j);
-        text += fmt::format("  model    {:<18} n={} m={}{}  -- {}\n", info.name, d->state_dim(), d->control_dim(), ptext, info.description);
+        text += fmt::format("  model    {:<18} n={} m={}{}  -- {}\n", info.name, d->state_dim(), d->control_dim(),
+                            ptext, info.description);
       } else {
         auto b = reg.load_backend(info.path.string());
         j["orders"] = b->orders();
@@ -121,7 +127,8 @@ int cmd_propagate(const Registry& reg, const std::string& model, const std::stri
   const Problem p = cli::build_problem(*d, a);
   const Result r = run_one(reg, *d, *b, p);
   if (!json_path.empty()) {
-    cli::write_output(json_path, cli::result_json(std::string(d->name()), std::string(b->name()), p.x0, r).dump(2) + "\n");
+    cli::write_output(json_path,
+                      cli::result_json(std::string(d->name()), std::string(b->name()), p.x0, r).dump(2) + "\n");
     if (json_path == "-") return 0;
   }
   std::cout << cli::summary_text(std::string(d->name()), std::string(b->name()), r);
@@ -136,10 +143,12 @@ struct ValidateRow {
   std::string unavailable;  // why it did not run (only with --backends all)
 };
 
-int cmd_validate(const Registry& reg, const std::string& model, const std::string& backends_csv, const cli::ProblemArgs& a,
-                 const std::string& tolerance_text, const std::string& json_path) {
+int cmd_validate(const Registry& reg, const std::string& model, const std::string& backends_csv,
+                 const cli::ProblemArgs& a, const std::string& tolerance_text, const std::string& json_path) {
   const double tolerance = cli::parse_number(tolerance_text, "--tolerance");
-  if (!(tolerance > 0)) throw Error(ErrorKind::invalid_input, fmt::format("--tolerance must be positive, but {} was given", tolerance_text));
+  if (!(tolerance > 0))
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("--tolerance must be positive, but {} was given", tolerance_text));
   auto d = reg.load_model(model);
   const Problem p = cli::build_problem(*d, a);
 
@@ -151,13 +160,15 @@ int cmd_validate(const Registry& reg, const std::string& model, const std::strin
   if (all) {
     for (const auto& info : reg.discover())
       if (info.kind == PluginKind::backend) rows.push_back({reg.load_backend(info.path.string()), p, {}, {}});
-    std::stable_partition(rows.begin(), rows.end(), [](const ValidateRow& r) { return r.backend->name() == "variational"; });
+    std::stable_partition(rows.begin(), rows.end(),
+                          [](const ValidateRow& r) { return r.backend->name() == "variational"; });
     if (rows.empty()) throw Error(ErrorKind::not_found, "no backend plugins were found on the search path");
   } else {
     for (std::size_t s = 0;;) {
       const auto c = backends_csv.find(',', s);
       const auto name = backends_csv.substr(s, c == std::string::npos ? std::string::npos : c - s);
-      if (name.empty()) throw Error(ErrorKind::invalid_input, fmt::format("--backends: empty backend name in '{}'", backends_csv));
+      if (name.empty())
+        throw Error(ErrorKind::invalid_input, fmt::format("--backends: empty backend name in '{}'", backends_csv));
       rows.push_back({reg.load_backend(name), p, {}, {}});
       if (c == std::string::npos) break;
       s = c + 1;
@@ -182,7 +193,10 @@ int cmd_validate(const Registry& reg, const std::string& model, const std::strin
       }
     }
     if (!used) {
-      throw Error(ErrorKind::not_found, fmt::format("--option {}: none of the backends {} has this option (use BACKEND.KEY=VALUE for one backend)", key, backends_csv));
+      throw Error(
+          ErrorKind::not_found,
+          fmt::format("--option {}: none of the backends {} has this option (use BACKEND.KEY=VALUE for one backend)",
+                      key, backends_csv));
     }
   }
   for (auto& row : rows) {
@@ -193,8 +207,9 @@ int cmd_validate(const Registry& reg, const std::string& model, const std::strin
         if (k >= 1 && k <= p.order) best = std::max(best, k);
       if (best < 0) {
         if (!all) {
-          throw Error(ErrorKind::unsupported, fmt::format("backend '{}' computes no order in [1, {}]; it supports order {}",
-                                                          row.backend->name(), p.order, fmt::join(o, ", ")));
+          throw Error(ErrorKind::unsupported,
+                      fmt::format("backend '{}' computes no order in [1, {}]; it supports order {}",
+                                  row.backend->name(), p.order, fmt::join(o, ", ")));
         }
         row.unavailable = fmt::format("computes no order in [1, {}]", p.order);
         continue;
@@ -219,16 +234,17 @@ int cmd_validate(const Registry& reg, const std::string& model, const std::strin
   bool pass = true;
   nlohmann::json jrows = nlohmann::json::array();
   const bool controls = d->control_dim() > 0;
-  std::string table = fmt::format("model {}  order {}  reference {}  tolerance {:g} (exact backends; approximations are shown, not checked)\n",
-                                  d->name(), p.order, ref->backend->name(), tolerance);
-  table += fmt::format("{:<20} {:>5} {:>10} {:>7} {:>12} {:>12} {:>12}{}  {}\n", "backend", "order", "seconds", "steps", "xf", "stm", "stt",
-                       controls ? fmt::format(" {:>12}", "dxf_du") : "", "status");
+  std::string table = fmt::format(
+      "model {}  order {}  reference {}  tolerance {:g} (exact backends; approximations are shown, not checked)\n",
+      d->name(), p.order, ref->backend->name(), tolerance);
+  table += fmt::format("{:<20} {:>5} {:>10} {:>7} {:>12} {:>12} {:>12}{}  {}\n", "backend", "order", "seconds", "steps",
+                       "xf", "stm", "stt", controls ? fmt::format(" {:>12}", "dxf_du") : "", "status");
   const Result& rr = ref->result;
   for (const auto& row : rows) {
     const auto& b = *row.backend;
     if (!row.unavailable.empty()) {
-      table += fmt::format("{:<20} {:>5} {:>10} {:>7} {:>12} {:>12} {:>12}{}  unavailable: {}\n", b.name(), "-", "-", "-", "-", "-", "-",
-                           controls ? fmt::format(" {:>12}", "-") : "", row.unavailable);
+      table += fmt::format("{:<20} {:>5} {:>10} {:>7} {:>12} {:>12} {:>12}{}  unavailable: {}\n", b.name(), "-", "-",
+                           "-", "-", "-", "-", controls ? fmt::format(" {:>12}", "-") : "", row.unavailable);
       jrows.push_back({{"backend", b.name()}, {"unavailable", row.unavailable}});
       continue;
     }
@@ -243,21 +259,25 @@ int cmd_validate(const Registry& reg, const std::string& model, const std::strin
     const bool within = dx <= tolerance && dm <= tolerance && dt <= tolerance && du <= tolerance;
     const bool checked = b.exact();
     if (checked) pass = pass && within;
-    auto cell = [](double v, bool present) { return present ? fmt::format("{:12.3e}", v) : fmt::format("{:>12}", "-"); };
+    auto cell = [](double v, bool present) {
+      return present ? fmt::format("{:12.3e}", v) : fmt::format("{:>12}", "-");
+    };
     const char* status = &row == ref ? "reference" : !checked ? "approximation" : within ? "ok" : "MISMATCH";
-    table += fmt::format("{:<20} {:>5} {:>10.4f} {:>7} {} {} {}{}  {}\n", b.name(), r.order, r.seconds, r.steps, cell(dx, true),
-                         cell(dm, has_stm), cell(dt, has_stt), controls ? " " + cell(du, has_du) : "", status);
-    nlohmann::json j = {{"backend", b.name()}, {"order", r.order}, {"seconds", r.seconds}, {"steps", r.steps},
-                        {"exact", checked}, {"xf", dx}, {"pass", !checked || within}};
+    table += fmt::format("{:<20} {:>5} {:>10.4f} {:>7} {} {} {}{}  {}\n", b.name(), r.order, r.seconds, r.steps,
+                         cell(dx, true), cell(dm, has_stm), cell(dt, has_stt), controls ? " " + cell(du, has_du) : "",
+                         status);
+    nlohmann::json j = {{"backend", b.name()}, {"order", r.order}, {"seconds", r.seconds},      {"steps", r.steps},
+                        {"exact", checked},    {"xf", dx},         {"pass", !checked || within}};
     if (has_stm) j["stm"] = dm;
     if (has_stt) j["stt"] = dt;
     if (has_du) j["dxf_du"] = du;
     jrows.push_back(j);
   }
-  table += pass ? "all exact backends agree within the tolerance\n" : "some exact backends differ by more than the tolerance\n";
+  table += pass ? "all exact backends agree within the tolerance\n"
+                : "some exact backends differ by more than the tolerance\n";
   if (!json_path.empty()) {
-    nlohmann::json j = {{"model", d->name()}, {"order", p.order}, {"reference", ref->backend->name()}, {"tolerance", tolerance},
-                        {"backends", jrows}, {"pass", pass}};
+    nlohmann::json j = {{"model", d->name()},     {"order", p.order},  {"reference", ref->backend->name()},
+                        {"tolerance", tolerance}, {"backends", jrows}, {"pass", pass}};
     cli::write_output(json_path, j.dump(2) + "\n");
   }
   if (json_path != "-") std::cout << table;

@@ -1,20 +1,19 @@
 #include "ocp_command.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
-#include <string>
-#include <vector>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
-
 #include <sens/error.hpp>
 #include <sens/ocp/problems.hpp>
 #include <sens/ocp/solver.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli_output.hpp"
 
@@ -42,7 +41,8 @@ std::shared_ptr<OcpCommand> add_ocp_command(CLI::App& app) {
   auto* s = cmd->ocp->add_subcommand("solve", "solve one optimal control problem");
   cmd->solve = s;
   s->add_option("--problem", cmd->problem, "shuttle | orbit_raising")->required();
-  s->add_option("--heating-limit", cmd->heating_limit, "shuttle only: the q <= 70 BTU/ft^2/s path constraint, on | off (default on)");
+  s->add_option("--heating-limit", cmd->heating_limit,
+                "shuttle only: the q <= 70 BTU/ft^2/s path constraint, on | off (default on)");
   s->add_option("--nodes", cmd->nodes, "number of collocation nodes (>= 3)")->required();
   s->add_option("--jacobian", cmd->jacobian, "dual | cd3 | cd5 | cd7 | complex-step (default dual)");
   s->add_option("--hessian", cmd->hessian, "exact (hyper-dual numbers) | lbfgs (IPOPT's quasi-Newton) (default exact)");
@@ -52,7 +52,8 @@ std::shared_ptr<OcpCommand> add_ocp_command(CLI::App& app) {
                 "(default on; off: the primal point only)");
   s->add_option("--ipopt", cmd->ipopt, "IPOPT option KEY=VALUE (repeatable), e.g. print_level=5");
   s->add_option("--json", cmd->json, "write the solution as JSON to PATH, or - for standard output");
-  s->add_option("--plots", cmd->plots, "write PNG plots (gnuplot) of states, controls, ground track and discrepancy to DIR");
+  s->add_option("--plots", cmd->plots,
+                "write PNG plots (gnuplot) of states, controls, ground track and discrepancy to DIR");
   return cmd;
 }
 
@@ -73,7 +74,8 @@ std::vector<double> flatten(const json& a, int dim, const std::string& key, cons
   if (!a.is_array()) throw Error(ErrorKind::invalid_input, "--warm-start " + file + ": '" + key + "' is not an array");
   for (const auto& r : a) {
     if (!r.is_array() || static_cast<int>(r.size()) != dim) {
-      throw Error(ErrorKind::invalid_input, fmt::format("--warm-start {}: every row of '{}' must hold {} values", file, key, dim));
+      throw Error(ErrorKind::invalid_input,
+                  fmt::format("--warm-start {}: every row of '{}' must hold {} values", file, key, dim));
     }
     for (const auto& x : r) out.push_back(x.get<double>());
   }
@@ -90,7 +92,8 @@ ocp::OcpSolution read_solution(const std::string& file, const ocp::OcpProblem& p
     throw Error(ErrorKind::invalid_input, "--warm-start " + file + ": not valid JSON (" + e.what() + ")");
   }
   for (const char* key : {"nodes", "t", "states", "controls"})
-    if (!j.contains(key)) throw Error(ErrorKind::invalid_input, std::string("--warm-start ") + file + ": missing key '" + key + "'");
+    if (!j.contains(key))
+      throw Error(ErrorKind::invalid_input, std::string("--warm-start ") + file + ": missing key '" + key + "'");
   ocp::OcpSolution s;
   s.problem = j.value("problem", std::string());
   s.nodes = j.at("nodes").get<int>();
@@ -98,7 +101,8 @@ ocp::OcpSolution read_solution(const std::string& file, const ocp::OcpProblem& p
   s.control_dim = problem.dynamics->control_dim();
   s.t = j.at("t").get<std::vector<double>>();
   if (s.nodes < 1 || static_cast<int>(s.t.size()) != s.nodes + 1) {
-    throw Error(ErrorKind::invalid_input, fmt::format("--warm-start {}: 't' must hold nodes + 1 = {} times", file, s.nodes + 1));
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("--warm-start {}: 't' must hold nodes + 1 = {} times", file, s.nodes + 1));
   }
   s.t0 = s.t.front();
   s.tf = s.t.back();
@@ -180,14 +184,15 @@ void write_plots(const std::string& dir, const std::string& problem_name, const 
   g << "set output '" << path("controls.png") << "'\nset multiplot layout 1," << nc << " title '" << problem_name
     << ": controls'\n";
   for (int c = 0; c < nc; ++c)
-    g << "set title '" << name(p.control_names, c, "u") << "'\nplot '" << path("interpolant.dat") << "' u 1:"
-      << 2 + ns + c << " w l lw 2, '" << path("nodes.dat") << "' u 1:" << 2 + ns + c << " w p pt 7 ps 0.6\n";
+    g << "set title '" << name(p.control_names, c, "u") << "'\nplot '" << path("interpolant.dat")
+      << "' u 1:" << 2 + ns + c << " w l lw 2, '" << path("nodes.dat") << "' u 1:" << 2 + ns + c
+      << " w p pt 7 ps 0.6\n";
   g << "unset multiplot\n";
   g << "set output '" << path("discrepancy.png") << "'\nset multiplot layout " << (ns + cols - 1) / cols << "," << cols
     << " title '" << problem_name << ": |propagated - optimised| at the nodes (RK8(7)13M)'\n";
   for (int k = 0; k < ns; ++k)
-    g << "set title '" << name(p.state_names, k, "x") << "'\nplot '" << path("nodes.dat") << "' u 1:"
-      << 2 + ns + nc + k << " w lp pt 7 ps 0.5\n";
+    g << "set title '" << name(p.state_names, k, "x") << "'\nplot '" << path("nodes.dat") << "' u 1:" << 2 + ns + nc + k
+      << " w lp pt 7 ps 0.5\n";
   g << "unset multiplot\n";
   if (ns == 6) {  // the shuttle: longitude / latitude in degrees
     g << "set output '" << path("ground_track.png") << "'\nset title '" << problem_name
@@ -202,7 +207,8 @@ void write_plots(const std::string& dir, const std::string& problem_name, const 
   std::ofstream(script) << g.str();
   const std::string command = "gnuplot '" + script + "' 2>&1";
   if (std::system(command.c_str()) != 0) {
-    throw Error(ErrorKind::unsupported, "--plots: gnuplot failed (is it installed?); the data and script are in " + dir);
+    throw Error(ErrorKind::unsupported,
+                "--plots: gnuplot failed (is it installed?); the data and script are in " + dir);
   }
 }
 
@@ -210,13 +216,15 @@ void write_plots(const std::string& dir, const std::string& problem_name, const 
 
 int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
   if (cmd.problem != "shuttle" && cmd.problem != "orbit_raising") {
-    throw Error(ErrorKind::invalid_input, "--problem: unknown problem '" + cmd.problem + "'; accepted: shuttle, orbit_raising");
+    throw Error(ErrorKind::invalid_input,
+                "--problem: unknown problem '" + cmd.problem + "'; accepted: shuttle, orbit_raising");
   }
   if (cmd.nodes < 3) {
     throw Error(ErrorKind::invalid_input, fmt::format("--nodes must be >= 3, but a value of {} was given", cmd.nodes));
   }
   if (cmd.heating_limit != "on" && cmd.heating_limit != "off") {
-    throw Error(ErrorKind::invalid_input, "--heating-limit: '" + cmd.heating_limit + "' is not accepted; accepted: on, off");
+    throw Error(ErrorKind::invalid_input,
+                "--heating-limit: '" + cmd.heating_limit + "' is not accepted; accepted: on, off");
   }
   if (cmd.warm_start_multipliers != "on" && cmd.warm_start_multipliers != "off") {
     throw Error(ErrorKind::invalid_input,
@@ -246,7 +254,8 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
   ocp::Discrepancy disc;
   if (!sol.states.empty()) disc = ocp::discrepancy(*problem.dynamics, sol);
 
-  const std::string label = cmd.problem == "shuttle" ? fmt::format("shuttle (heating limit {})", cmd.heating_limit) : cmd.problem;
+  const std::string label =
+      cmd.problem == "shuttle" ? fmt::format("shuttle (heating limit {})", cmd.heating_limit) : cmd.problem;
   if (!cmd.json.empty() && !sol.states.empty()) {
     json j = {{"problem", cmd.problem},
               {"heating_limit", cmd.problem == "shuttle" ? json(heating) : json(nullptr)},
@@ -262,11 +271,12 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
               {"wall_seconds", sol.wall_seconds},
               {"status", sol.status},
               {"converged", sol.converged},
-              {"discrepancy", {{"state", problem.state_names.empty() ? std::string("x0") : problem.state_names[0]},
-                               {"mean", disc.mean.empty() ? 0.0 : disc.mean[0]},
-                               {"max", disc.max.empty() ? 0.0 : disc.max[0]},
-                               {"mean_per_state", disc.mean},
-                               {"max_per_state", disc.max}}},
+              {"discrepancy",
+               {{"state", problem.state_names.empty() ? std::string("x0") : problem.state_names[0]},
+                {"mean", disc.mean.empty() ? 0.0 : disc.mean[0]},
+                {"max", disc.max.empty() ? 0.0 : disc.max[0]},
+                {"mean_per_state", disc.mean},
+                {"max_per_state", disc.max}}},
               {"state_names", problem.state_names},
               {"control_names", problem.control_names},
               {"tau", sol.tau},
@@ -295,8 +305,9 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
   out << fmt::format("iterations   {}\n", sol.iterations);
   out << fmt::format("cpu seconds  {:.3f}  (wall {:.3f})\n", sol.cpu_seconds, sol.wall_seconds);
   if (!disc.max.empty()) {
-    out << fmt::format("discrepancy  {}: mean {:.4e}  max {:.4e}  (RK8(7)13M propagation of the interpolated controls)\n",
-                       problem.state_names.empty() ? "x0" : problem.state_names[0], disc.mean[0], disc.max[0]);
+    out << fmt::format(
+        "discrepancy  {}: mean {:.4e}  max {:.4e}  (RK8(7)13M propagation of the interpolated controls)\n",
+        problem.state_names.empty() ? "x0" : problem.state_names[0], disc.mean[0], disc.max[0]);
     if (!disc.ok) out << "             " << disc.message << "\n";
   }
   if (!cmd.plots.empty() && !sol.states.empty()) {

@@ -12,10 +12,8 @@
 // on standard error); bad input throws sens::Error (main prints it and exits 1).
 #pragma once
 
-#include <memory>
-
 #include <CLI/CLI.hpp>
-
+#include <memory>
 #include <sens/plugin/registry.hpp>
 
 namespace sens::cli {

@@ -7,16 +7,13 @@
 // Usage: sens_table45 [--csv FILE] [--days 4.25,17,...] [--repeat N] [--no-cuda] [--no-sweep]
 // Times are wall-clock medians of N runs (sens::propagate's Result::seconds) after a warm-up run
 // of each backend (NVRTC compile or cache load, module load, buffer allocation stay out).
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <string>
-#include <vector>
-
-#include <fmt/format.h>
-
 #include <sens/backends/cuda.hpp>
 #include <sens/backends/parallel.hpp>
 #include <sens/backends/variational.hpp>
@@ -24,6 +21,8 @@
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <string>
+#include <vector>
 
 extern const char sens_bench_two_body_source[];
 
@@ -76,10 +75,14 @@ int main(int argc, char** argv) {
   bool with_cuda = true, sweep = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--csv" && i + 1 < argc) csv = argv[++i];
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
-    else if (a == "--no-cuda") with_cuda = false;
-    else if (a == "--no-sweep") sweep = false;
+    if (a == "--csv" && i + 1 < argc)
+      csv = argv[++i];
+    else if (a == "--repeat" && i + 1 < argc)
+      repeat = std::atoi(argv[++i]);
+    else if (a == "--no-cuda")
+      with_cuda = false;
+    else if (a == "--no-sweep")
+      sweep = false;
     else if (a == "--days" && i + 1 < argc) {
       days.clear();
       std::string s = argv[++i];
@@ -117,17 +120,20 @@ int main(int argc, char** argv) {
   }
 
   std::ofstream out(csv);
-  out << "tof_days,steps,state_s,stm_variational_s,stm_parallel_s,stm_cuda_s,stt_variational_s,stt_parallel_s,stt_cuda_s,"
+  out << "tof_days,steps,state_s,stm_variational_s,stm_parallel_s,stm_cuda_s,stt_variational_s,stt_parallel_s,stt_cuda_"
+         "s,"
          "stm_cuda_over_state,stt_cuda_over_state,stm_parallel_over_state,stt_parallel_over_state,"
          "eq6_stm_cuda,eq7_stm,eq6_stt_cuda,eq7_stt,eq6_stm_parallel,eq6_stt_parallel,"
-         "stm_cuda_gpu_ms,stm_cuda_tail_ms,stt_cuda_gpu_ms,stt_cuda_tail_ms,stm_err_cuda,stt_err_cuda,stm_err_parallel,stt_err_parallel,"
+         "stm_cuda_gpu_ms,stm_cuda_tail_ms,stt_cuda_gpu_ms,stt_cuda_tail_ms,stm_err_cuda,stt_err_cuda,stm_err_parallel,"
+         "stt_err_parallel,"
          "stm_parallel_tree_s,stt_parallel_tree_s,stm_cuda_tree_s,stt_cuda_tree_s,stm_err_cuda_tree,stt_err_cuda_tree,"
-         "stm_cuda_tree_tail_ms,stt_cuda_tree_tail_ms,stm_cuda_over_state_min,stt_cuda_over_state_min,stm_parallel_over_state_min,"
+         "stm_cuda_tree_tail_ms,stt_cuda_tree_tail_ms,stm_cuda_over_state_min,stt_cuda_over_state_min,stm_parallel_"
+         "over_state_min,"
          "stt_parallel_over_state_min\n";
   // Ratios to state-only: medians of paired runs (cSTM/s ...), then ratios of minima (min: ...).
-  std::printf("%7s %7s | %7s | %7s %7s %7s | %7s %7s %7s | %6s %6s %6s | min: %5s %5s %5s | %6s %6s | %6s %6s\n", "TOF[d]", "steps", "state",
-              "STM var", "STM par", "STM cud", "STT var", "STT par", "STT cud", "cSTM/s", "cSTT/s", "pSTT/s", "cSTM", "cSTT", "pSTT", "ptSTT/",
-              "ctSTT/", "Eq6 1", "Eq6 2");
+  std::printf("%7s %7s | %7s | %7s %7s %7s | %7s %7s %7s | %6s %6s %6s | min: %5s %5s %5s | %6s %6s | %6s %6s\n",
+              "TOF[d]", "steps", "state", "STM var", "STM par", "STM cud", "STT var", "STT par", "STT cud", "cSTM/s",
+              "cSTT/s", "pSTT/s", "cSTM", "cSTT", "pSTT", "ptSTT/", "ctSTT/", "Eq6 1", "Eq6 2");
   for (double d : days) {
     const int rep_var = d >= 60 ? 1 : repeat;
     const Timed st = time_it(model, var, problem(d, 0), repeat + 2);
@@ -169,25 +175,33 @@ int main(int argc, char** argv) {
       }
       return Ratio{median(r), min_b / min_state};
     };
-    const Ratio c1r = with_cuda ? paired(cuda, problem(d, 1)) : Ratio{}, c2r = with_cuda ? paired(cuda, problem(d, 2)) : Ratio{};
+    const Ratio c1r = with_cuda ? paired(cuda, problem(d, 1)) : Ratio{},
+                c2r = with_cuda ? paired(cuda, problem(d, 2)) : Ratio{};
     const Ratio p1r = paired(par, problem(d, 1)), p2r = paired(par, problem(d, 2));
     const double rc1 = c1r.median, rc2 = c2r.median, rp1 = p1r.median, rp2 = p2r.median;
-    out << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},"
-                       "{:.3f},{:.3f},{:.3f},{:.3f},{:.3e},{:.3e},{:.3e},{:.3e},{:.6f},{:.6f},{:.6f},{:.6f},{:.3e},{:.3e},{:.3f},{:.3f},"
-                       "{:.4f},{:.4f},{:.4f},{:.4f}\n",
-                       d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp1, rp2,
-                       v1.seconds / c1.seconds, v1.seconds / s, v2.seconds / c2.seconds,
-                       v2.seconds / s, v1.seconds / p1.seconds, v2.seconds / p2.seconds, field(c1.diag, "GPU time "),
-                       field(c1.diag, "state integration "), field(c2.diag, "GPU time "), field(c2.diag, "state integration "),
-                       with_cuda ? rel_diff(c1.result.stm, v1.result.stm) : NAN, with_cuda ? rel_diff(c2.result.stt, v2.result.stt) : NAN,
-                       rel_diff(p1.result.stm, v1.result.stm), rel_diff(p2.result.stt, v2.result.stt), p1t.seconds, p2t.seconds,
-                       c1t.seconds, c2t.seconds, with_cuda ? rel_diff(c1t.result.stm, v1.result.stm) : NAN,
-                       with_cuda ? rel_diff(c2t.result.stt, v2.result.stt) : NAN, field(c1t.diag, "state integration "),
-                       field(c2t.diag, "state integration "), c1r.of_minima, c2r.of_minima, p1r.of_minima, p2r.of_minima);
+    out << fmt::format(
+        "{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f}"
+        ",{:.3f},{:.3f},"
+        "{:.3f},{:.3f},{:.3f},{:.3f},{:.3e},{:.3e},{:.3e},{:.3e},{:.6f},{:.6f},{:.6f},{:.6f},{:.3e},{:.3e},{:.3f},{:."
+        "3f},"
+        "{:.4f},{:.4f},{:.4f},{:.4f}\n",
+        d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp1,
+        rp2, v1.seconds / c1.seconds, v1.seconds / s, v2.seconds / c2.seconds, v2.seconds / s, v1.seconds / p1.seconds,
+        v2.seconds / p2.seconds, field(c1.diag, "GPU time "), field(c1.diag, "state integration "),
+        field(c2.diag, "GPU time "), field(c2.diag, "state integration "),
+        with_cuda ? rel_diff(c1.result.stm, v1.result.stm) : NAN,
+        with_cuda ? rel_diff(c2.result.stt, v2.result.stt) : NAN, rel_diff(p1.result.stm, v1.result.stm),
+        rel_diff(p2.result.stt, v2.result.stt), p1t.seconds, p2t.seconds, c1t.seconds, c2t.seconds,
+        with_cuda ? rel_diff(c1t.result.stm, v1.result.stm) : NAN,
+        with_cuda ? rel_diff(c2t.result.stt, v2.result.stt) : NAN, field(c1t.diag, "state integration "),
+        field(c2t.diag, "state integration "), c1r.of_minima, c2r.of_minima, p1r.of_minima, p2r.of_minima);
     out.flush();
-    std::printf("%7.2f %7ld | %7.4f | %7.4f %7.4f %7.4f | %7.3f %7.4f %7.4f | %6.3f %6.3f %6.3f | min: %5.3f %5.3f %5.3f | %6.3f %6.3f | %6.2f %6.2f\n",
-                d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp2, c1r.of_minima,
-                c2r.of_minima, p2r.of_minima, p2t.seconds / s, c2t.seconds / s, v1.seconds / c1.seconds, v2.seconds / c2.seconds);
+    std::printf(
+        "%7.2f %7ld | %7.4f | %7.4f %7.4f %7.4f | %7.3f %7.4f %7.4f | %6.3f %6.3f %6.3f | min: %5.3f %5.3f %5.3f | "
+        "%6.3f %6.3f | %6.2f %6.2f\n",
+        d, st.result.steps, s, v1.seconds, p1.seconds, c1.seconds, v2.seconds, p2.seconds, c2.seconds, rc1, rc2, rp2,
+        c1r.of_minima, c2r.of_minima, p2r.of_minima, p2t.seconds / s, c2t.seconds / s, v1.seconds / c1.seconds,
+        v2.seconds / c2.seconds);
     std::fflush(stdout);
   }
   if (with_cuda && sweep) {
@@ -199,11 +213,22 @@ int main(int argc, char** argv) {
     // Where the tail goes as the options change (17 days, the shortest row with a target): the
     // ratio to state-only, the tail and the phase times from the diagnostics.
     const Timed st = time_it(model, var, problem(17, 0), repeat + 2);
-    std::printf("\nsweep at 17 d (state only %.4f s): order, options -> cuda / state, tail ms, GPU step / chunk / fold ms\n", st.seconds);
-    const std::vector<std::vector<std::pair<std::string, std::string>>> sweeps = {
-        {}, {{"nsub", "4096"}}, {{"nsub", "2048"}}, {{"nsub", "1024"}}, {{"nsub", "2048"}, {"block", "64"}}, {{"nsub", "2048"}, {"block", "32"}},
-        {{"chunk", "8"}}, {{"chunk", "32"}}, {{"reduce", "sequential"}}, {{"streams", "6"}, {"nsub", "2048"}},
-        {{"tail_nsub", "0"}}, {{"tail_nsub", "512"}}, {{"tail_nsub", "2048"}}};
+    std::printf(
+        "\nsweep at 17 d (state only %.4f s): order, options -> cuda / state, tail ms, GPU step / chunk / fold ms\n",
+        st.seconds);
+    const std::vector<std::vector<std::pair<std::string, std::string>>> sweeps = {{},
+                                                                                  {{"nsub", "4096"}},
+                                                                                  {{"nsub", "2048"}},
+                                                                                  {{"nsub", "1024"}},
+                                                                                  {{"nsub", "2048"}, {"block", "64"}},
+                                                                                  {{"nsub", "2048"}, {"block", "32"}},
+                                                                                  {{"chunk", "8"}},
+                                                                                  {{"chunk", "32"}},
+                                                                                  {{"reduce", "sequential"}},
+                                                                                  {{"streams", "6"}, {"nsub", "2048"}},
+                                                                                  {{"tail_nsub", "0"}},
+                                                                                  {{"tail_nsub", "512"}},
+                                                                                  {{"tail_nsub", "2048"}}};
     // parallel: how many threads pay off on this host (hardware threads may share cores with the
     // integrating thread).
     for (const char* th : {"4", "8", "12", "15", "16"}) {
@@ -221,8 +246,9 @@ int main(int argc, char** argv) {
           label += k + "=" + v + " ";
         }
         const Timed t = time_it(model, cuda, q, repeat + 2);
-        std::printf("  order %d %-28s %.3f  tail %7.3f  %s\n", order, label.empty() ? "(defaults)" : label.c_str(), t.seconds / st.seconds,
-                    field(t.diag, "state integration "), t.diag.substr(t.diag.find("GPU time")).c_str());
+        std::printf("  order %d %-28s %.3f  tail %7.3f  %s\n", order, label.empty() ? "(defaults)" : label.c_str(),
+                    t.seconds / st.seconds, field(t.diag, "state integration "),
+                    t.diag.substr(t.diag.find("GPU time")).c_str());
         std::fflush(stdout);
       }
   }

@@ -13,21 +13,20 @@
 // --append keeps the lines already in the CSV (a run in several parts) and tabulates them all.
 // The 200- and 300-node solves of a row start from that row's 100-node result, converged or not
 // (the quasi-Newton rows hit the CPU cap on the shuttle).
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
-#include <string>
-#include <vector>
-
-#include <fmt/format.h>
-
 #include <sens/error.hpp>
 #include <sens/ocp/problems.hpp>
 #include <sens/ocp/solver.hpp>
 #include <sens/plugin/registry.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 using namespace sens;
 
@@ -151,18 +150,25 @@ int main(int argc, char** argv) {
       }
       return argv[++k];
     };
-    if (a == "--out") out = next();
-    else if (a == "--problems") problems = split(next());
+    if (a == "--out")
+      out = next();
+    else if (a == "--problems")
+      problems = split(next());
     else if (a == "--nodes") {
       nodes.clear();
       for (const auto& s : split(next())) nodes.push_back(std::stoi(s));
-    } else if (a == "--rows") row_keys = split(next());
-    else if (a == "--lbfgs-max-cpu") lbfgs_max_cpu = std::stod(next());
-    else if (a == "--max-cpu") max_cpu = std::stod(next());
-    else if (a == "--append") append = true;
+    } else if (a == "--rows")
+      row_keys = split(next());
+    else if (a == "--lbfgs-max-cpu")
+      lbfgs_max_cpu = std::stod(next());
+    else if (a == "--max-cpu")
+      max_cpu = std::stod(next());
+    else if (a == "--append")
+      append = true;
     else {
-      std::cerr << "unknown argument " << a
-                << "; accepted: --out DIR --problems LIST --nodes LIST --rows LIST --lbfgs-max-cpu S --max-cpu S --append\n";
+      std::cerr
+          << "unknown argument " << a
+          << "; accepted: --out DIR --problems LIST --nodes LIST --rows LIST --lbfgs-max-cpu S --max-cpu S --append\n";
       return 2;
     }
   }
@@ -248,15 +254,16 @@ int main(int argc, char** argv) {
             rec.mean = d.mean[0];
             rec.max = d.max[0];
           }
-          csv << fmt::format("{},{},{},{},{},{},{:.6e},{:.6e},{},{:.3f},{:.3f},{:.12g},{:.8g},{},\"{}\"\n", pname, r.key,
-                             ocp::to_string(r.jacobian), ocp::to_string(r.hessian), n, rec.warm ? "warm" : "cold",
-                             rec.mean, rec.max, rec.iterations, rec.cpu, rec.wall, rec.objective, rec.tf,
-                             rec.converged ? "yes" : "no", rec.status);
+          csv << fmt::format("{},{},{},{},{},{},{:.6e},{:.6e},{},{:.3f},{:.3f},{:.12g},{:.8g},{},\"{}\"\n", pname,
+                             r.key, ocp::to_string(r.jacobian), ocp::to_string(r.hessian), n,
+                             rec.warm ? "warm" : "cold", rec.mean, rec.max, rec.iterations, rec.cpu, rec.wall,
+                             rec.objective, rec.tf, rec.converged ? "yes" : "no", rec.status);
           csv.flush();
-          std::cout << fmt::format("{:<14} {:<9} n={:<4} {} iter={:<5} cpu={:8.2f}s  objective={:.10g} tf={:.6g}  "
-                                   "discrepancy mean={:.3e} max={:.3e}  {}\n",
-                                   pname, r.key, n, rec.warm ? "warm" : "cold", rec.iterations, rec.cpu, rec.objective,
-                                   rec.tf, rec.mean, rec.max, rec.status)
+          std::cout << fmt::format(
+                           "{:<14} {:<9} n={:<4} {} iter={:<5} cpu={:8.2f}s  objective={:.10g} tf={:.6g}  "
+                           "discrepancy mean={:.3e} max={:.3e}  {}\n",
+                           pname, r.key, n, rec.warm ? "warm" : "cold", rec.iterations, rec.cpu, rec.objective, rec.tf,
+                           rec.mean, rec.max, rec.status)
                     << std::flush;
           recs.push_back(rec);
           write_markdown(out + "/ocp_tables.md", recs, problems, nodes, all_rows());

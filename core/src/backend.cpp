@@ -1,11 +1,9 @@
-#include <sens/backend.hpp>
+#include <fmt/format.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-
-#include <fmt/format.h>
-
+#include <sens/backend.hpp>
 #include <sens/error.hpp>
 
 SENS_BEGIN_NAMESPACE
@@ -20,9 +18,8 @@ OptionValues::OptionValues(std::string_view backend, const std::vector<OptionSpe
     if (!m_values.count(key)) {
       std::string accepted;
       for (const auto& s : specs) accepted += (accepted.empty() ? "" : ", ") + s.name;
-      throw Error(ErrorKind::not_found,
-                  fmt::format("backend '{}' has no option '{}'; its options are: {}", m_backend, key,
-                              accepted.empty() ? std::string("(none)") : accepted));
+      throw Error(ErrorKind::not_found, fmt::format("backend '{}' has no option '{}'; its options are: {}", m_backend,
+                                                    key, accepted.empty() ? std::string("(none)") : accepted));
     }
     m_values[key] = value;
   }

@@ -1,8 +1,7 @@
-#include <sens/compare.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sens/compare.hpp>
 
 SENS_BEGIN_NAMESPACE
 

@@ -1,20 +1,19 @@
 #include <sens/dynamics.hpp>
-
 #include <string>
 
 SENS_BEGIN_NAMESPACE
 
 Dynamics::~Dynamics() = default;
 
-RhsDerivatives rhs_derivatives(const Dynamics& d, double t, std::span<const double> x,
-                               std::span<const double> u, int order) {
+RhsDerivatives rhs_derivatives(const Dynamics& d, double t, std::span<const double> x, std::span<const double> u,
+                               int order) {
   const int n = d.state_dim();
   const int m = d.control_dim();
   if (static_cast<int>(x.size()) != n || static_cast<int>(u.size()) != m) {
-    throw Error(ErrorKind::invalid_input,
-                "rhs_derivatives: model '" + std::string(d.name()) + "' expects " + std::to_string(n) +
-                    " state and " + std::to_string(m) + " control values, but " +
-                    std::to_string(x.size()) + " and " + std::to_string(u.size()) + " were given");
+    throw Error(ErrorKind::invalid_input, "rhs_derivatives: model '" + std::string(d.name()) + "' expects " +
+                                              std::to_string(n) + " state and " + std::to_string(m) +
+                                              " control values, but " + std::to_string(x.size()) + " and " +
+                                              std::to_string(u.size()) + " were given");
   }
   if (order < 0 || order > 2) {
     throw Error(ErrorKind::invalid_input, "rhs_derivatives: order must be in the [0, 2] range, but a value of " +

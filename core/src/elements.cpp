@@ -1,11 +1,9 @@
-#include <sens/elements.hpp>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
-
+#include <sens/elements.hpp>
 #include <sens/error.hpp>
 
 SENS_BEGIN_NAMESPACE
@@ -17,21 +15,28 @@ void require(bool ok, const std::string& message) {
 }  // namespace
 
 std::array<double, 6> elements_to_cartesian(const OrbitalElements& el, double mu) {
-  require(std::isfinite(mu) && mu > 0.0, fmt::format("mu must be positive and finite, but a value of {} was given", mu));
+  require(std::isfinite(mu) && mu > 0.0,
+          fmt::format("mu must be positive and finite, but a value of {} was given", mu));
   const double vals[] = {el.a, el.e, el.i, el.raan, el.argp, el.nu};
   const char* names[] = {"a", "e", "i", "raan", "argp", "nu"};
-  for (int k = 0; k < 6; ++k) require(std::isfinite(vals[k]), fmt::format("element {} must be finite, but a value of {} was given", names[k], vals[k]));
+  for (int k = 0; k < 6; ++k)
+    require(std::isfinite(vals[k]),
+            fmt::format("element {} must be finite, but a value of {} was given", names[k], vals[k]));
   require(el.e >= 0.0, fmt::format("eccentricity e must be >= 0, but a value of {} was given", el.e));
   require(el.e != 1.0, "eccentricity e = 1 (parabolic orbit) is not supported; use Cartesian --state");
   if (el.e < 1.0) {
     require(el.a > 0.0, fmt::format("semi-major axis a must be positive for e < 1, but a value of {} was given", el.a));
   } else {
-    require(el.a < 0.0, fmt::format("semi-major axis a must be negative for a hyperbolic orbit (e > 1), but a value of {} was given", el.a));
+    require(
+        el.a < 0.0,
+        fmt::format("semi-major axis a must be negative for a hyperbolic orbit (e > 1), but a value of {} was given",
+                    el.a));
   }
   // Semi-latus rectum p = a (1 - e^2) > 0 in both cases.
   const double p = el.a * (1.0 - el.e * el.e);
   const double denom = 1.0 + el.e * std::cos(el.nu);
-  require(denom > 0.0, fmt::format("true anomaly nu = {} rad lies beyond the asymptote of the hyperbola (e = {})", el.nu, el.e));
+  require(denom > 0.0,
+          fmt::format("true anomaly nu = {} rad lies beyond the asymptote of the hyperbola (e = {})", el.nu, el.e));
   const double r = p / denom;
   // Perifocal frame (P towards periapsis, Q 90 deg ahead in the orbit plane).
   const double rp = r * std::cos(el.nu), rq = r * std::sin(el.nu);
@@ -52,7 +57,8 @@ std::array<double, 6> elements_to_cartesian(const OrbitalElements& el, double mu
 }
 
 OrbitalElements cartesian_to_elements(const std::array<double, 6>& x, double mu) {
-  require(std::isfinite(mu) && mu > 0.0, fmt::format("mu must be positive and finite, but a value of {} was given", mu));
+  require(std::isfinite(mu) && mu > 0.0,
+          fmt::format("mu must be positive and finite, but a value of {} was given", mu));
   const double pi = std::numbers::pi;
   const double* r = x.data();
   const double* v = x.data() + 3;

@@ -7,12 +7,18 @@ Error::~Error() = default;
 
 const char* to_string(ErrorKind kind) noexcept {
   switch (kind) {
-    case ErrorKind::invalid_input: return "invalid input";
-    case ErrorKind::not_found: return "not found";
-    case ErrorKind::plugin: return "plugin error";
-    case ErrorKind::unsupported: return "unsupported";
-    case ErrorKind::integration: return "integration failed";
-    case ErrorKind::device: return "device error";
+    case ErrorKind::invalid_input:
+      return "invalid input";
+    case ErrorKind::not_found:
+      return "not found";
+    case ErrorKind::plugin:
+      return "plugin error";
+    case ErrorKind::unsupported:
+      return "unsupported";
+    case ErrorKind::integration:
+      return "integration failed";
+    case ErrorKind::device:
+      return "device error";
   }
   return "error";
 }

@@ -1,21 +1,18 @@
 // Plugin discovery and loading with Boost.DLL (std::filesystem flavour).
 #define BOOST_DLL_USE_STD_FS
-#include <sens/plugin/registry.hpp>
-
-#include <algorithm>
-#include <cstdlib>
-#include <map>
-#include <set>
-#include <system_error>
-
 #include <dlfcn.h>
-
-#include <boost/dll/shared_library.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-
-#include <sens/error.hpp>
 #include <sens/plugin/abi.h>
+
+#include <algorithm>
+#include <boost/dll/shared_library.hpp>
+#include <cstdlib>
+#include <map>
+#include <sens/error.hpp>
+#include <sens/plugin/registry.hpp>
+#include <set>
+#include <system_error>
 
 #ifndef SENS_BUILD_PLUGIN_DIR
 #define SENS_BUILD_PLUGIN_DIR ""
@@ -32,7 +29,9 @@ const char* to_string(PluginKind kind) noexcept { return kind == PluginKind::mod
 
 namespace {
 
-constexpr const char* file_prefix(PluginKind kind) { return kind == PluginKind::model ? "sens-model-" : "sens-backend-"; }
+constexpr const char* file_prefix(PluginKind kind) {
+  return kind == PluginKind::model ? "sens-model-" : "sens-backend-";
+}
 
 bool looks_like_path(std::string_view s) {
   return s.find('/') != std::string_view::npos || (s.size() > 3 && s.substr(s.size() - 3) == ".so");
@@ -69,20 +68,27 @@ Loaded open_plugin(const fs::path& path) {
     throw Error(ErrorKind::plugin, fmt::format("'{}' is not a loadable shared library: {}", path.string(), reason));
   }
   if (!lib->has(SENS_PLUGIN_ENTRY_SYMBOL)) {
-    throw Error(ErrorKind::plugin, fmt::format("'{}' is a shared library but not a sens plugin (it exports no '{}' symbol)",
-                                               path.string(), SENS_PLUGIN_ENTRY_SYMBOL));
+    throw Error(ErrorKind::plugin,
+                fmt::format("'{}' is a shared library but not a sens plugin (it exports no '{}' symbol)", path.string(),
+                            SENS_PLUGIN_ENTRY_SYMBOL));
   }
   const auto* entry = &lib->get<const sens_plugin_entry_v>(SENS_PLUGIN_ENTRY_SYMBOL);
   // The ABI version is the first field and the only one read before it is checked.
   if (entry->abi_version != SENS_ABI_VERSION) {
-    throw Error(ErrorKind::plugin, fmt::format("plugin '{}' was built for sens plugin ABI version {}, but this sens uses version {}; rebuild the plugin",
-                                               path.string(), entry->abi_version, SENS_ABI_VERSION));
+    throw Error(
+        ErrorKind::plugin,
+        fmt::format(
+            "plugin '{}' was built for sens plugin ABI version {}, but this sens uses version {}; rebuild the plugin",
+            path.string(), entry->abi_version, SENS_ABI_VERSION));
   }
   if (entry->kind != SENS_PLUGIN_MODEL && entry->kind != SENS_PLUGIN_BACKEND) {
-    throw Error(ErrorKind::plugin, fmt::format("plugin '{}' declares an unknown kind {} (expected 1 = model or 2 = backend)", path.string(), entry->kind));
+    throw Error(ErrorKind::plugin,
+                fmt::format("plugin '{}' declares an unknown kind {} (expected 1 = model or 2 = backend)",
+                            path.string(), entry->kind));
   }
   if (!entry->name || !entry->create || !entry->destroy) {
-    throw Error(ErrorKind::plugin, fmt::format("plugin '{}' has an incomplete entry (name, create or destroy missing)", path.string()));
+    throw Error(ErrorKind::plugin,
+                fmt::format("plugin '{}' has an incomplete entry (name, create or destroy missing)", path.string()));
   }
   return {std::move(lib), entry};
 }
@@ -107,8 +113,8 @@ std::shared_ptr<T> create_object(const Loaded& l, const fs::path& path, PluginKi
   char message[1024] = {0};
   void* raw = l.entry->create(message, sizeof message);
   if (!raw) {
-    throw Error(ErrorKind::plugin, fmt::format("plugin '{}' failed to create its {}: {}", l.entry->name, to_string(kind),
-                                               message[0] ? message : "no reason given"));
+    throw Error(ErrorKind::plugin, fmt::format("plugin '{}' failed to create its {}: {}", l.entry->name,
+                                               to_string(kind), message[0] ? message : "no reason given"));
   }
   // The deleter holds the library: it is unloaded only after the object is destroyed by the
   // plugin that made it.

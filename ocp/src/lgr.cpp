@@ -1,12 +1,10 @@
-#include <sens/ocp/lgr.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <string>
-
 #include <sens/error.hpp>
+#include <sens/ocp/lgr.hpp>
+#include <string>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
@@ -133,7 +131,8 @@ FlippedRadau flipped_radau(int n) {
 BarycentricInterpolant::BarycentricInterpolant(std::vector<double> points)
     : m_points(std::move(points)), m_weights(barycentric_weights(m_points)) {}
 
-void BarycentricInterpolant::evaluate(double x, std::span<const double> values, int dim, int stride, double* out) const {
+void BarycentricInterpolant::evaluate(double x, std::span<const double> values, int dim, int stride,
+                                      double* out) const {
   const std::size_t m = m_points.size();
   for (std::size_t k = 0; k < m; ++k) {
     if (x == m_points[k]) {

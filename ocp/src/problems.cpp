@@ -1,11 +1,9 @@
-#include <sens/ocp/problems.hpp>
-
 #include <cmath>
 #include <numbers>
-#include <string>
-
 #include <sens/error.hpp>
+#include <sens/ocp/problems.hpp>
 #include <sens/plugin/registry.hpp>
+#include <string>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
@@ -19,7 +17,8 @@ double parameter(const Dynamics& d, std::string_view name) {
   const auto values = d.parameters();
   for (std::size_t k = 0; k < specs.size(); ++k)
     if (name == specs[k].name) return values[k];
-  throw Error(ErrorKind::not_found, "model '" + std::string(d.name()) + "' has no parameter '" + std::string(name) + "'");
+  throw Error(ErrorKind::not_found,
+              "model '" + std::string(d.name()) + "' has no parameter '" + std::string(name) + "'");
 }
 
 int output_index(const Dynamics& d, std::string_view name) {
@@ -94,7 +93,8 @@ OcpProblem orbit_raising_problem(std::shared_ptr<const Dynamics> dyn) {
   p.t0 = 0.0;
   p.tf_lo = p.tf_hi = 20.0;
   // Eq. 55: minimise -E(tf) = mu / r - (v_r^2 + v_t^2) / 2.
-  p.mayer = make_mayer([mu](const auto* xf, auto /*tf*/) { return mu / xf[0] - 0.5 * (xf[2] * xf[2] + xf[3] * xf[3]); });
+  p.mayer =
+      make_mayer([mu](const auto* xf, auto /*tf*/) { return mu / xf[0] - 0.5 * (xf[2] * xf[2] + xf[3] * xf[3]); });
   p.report = [mu](const double* xf, double) { return 0.5 * (xf[2] * xf[2] + xf[3] * xf[3]) - mu / xf[0]; };
   p.report_name = "final specific energy";
   p.state_names = {"r", "theta [rad]", "v_r", "v_t"};
@@ -114,7 +114,8 @@ OcpProblem orbit_raising_problem(std::shared_ptr<const Dynamics> dyn) {
 OcpProblem make_problem(const Registry& registry, std::string_view name, bool heating_limit) {
   if (name == "shuttle") return shuttle_problem(registry.load_model("shuttle_reentry"), heating_limit);
   if (name == "orbit_raising") return orbit_raising_problem(registry.load_model("orbit_raising"));
-  throw Error(ErrorKind::invalid_input, "unknown problem '" + std::string(name) + "'; accepted: shuttle, orbit_raising");
+  throw Error(ErrorKind::invalid_input,
+              "unknown problem '" + std::string(name) + "'; accepted: shuttle, orbit_raising");
 }
 
 }  // namespace ocp

@@ -1,9 +1,7 @@
-#include <sens/ocp/solution.hpp>
-
 #include <algorithm>
 #include <cmath>
-
 #include <sens/error.hpp>
+#include <sens/ocp/solution.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {

@@ -1,17 +1,15 @@
-#include <sens/ocp/solver.hpp>
-
 #include <time.h>
-
-#include <algorithm>
-#include <charconv>
-#include <chrono>
-#include <cmath>
-#include <string>
 
 #include <IpIpoptApplication.hpp>
 #include <IpRegOptions.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <sens/ocp/solver.hpp>
+#include <string>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -43,23 +41,40 @@ double cpu_now() {
 
 const char* status_words(Ipopt::SolverReturn s) {
   switch (s) {
-    case Ipopt::SUCCESS: return "optimal solution found";
-    case Ipopt::MAXITER_EXCEEDED: return "maximum number of iterations exceeded";
-    case Ipopt::CPUTIME_EXCEEDED: return "maximum CPU time exceeded";
-    case Ipopt::STOP_AT_TINY_STEP: return "search direction becomes too small";
-    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return "solved to acceptable level";
-    case Ipopt::LOCAL_INFEASIBILITY: return "converged to a point of local infeasibility";
-    case Ipopt::USER_REQUESTED_STOP: return "stopped by the user";
-    case Ipopt::FEASIBLE_POINT_FOUND: return "feasible point found";
-    case Ipopt::DIVERGING_ITERATES: return "iterates diverging";
-    case Ipopt::RESTORATION_FAILURE: return "restoration phase failed";
-    case Ipopt::ERROR_IN_STEP_COMPUTATION: return "error in step computation";
-    case Ipopt::INVALID_NUMBER_DETECTED: return "invalid number in NLP function or derivative detected";
-    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM: return "problem has too few degrees of freedom";
-    case Ipopt::INVALID_OPTION: return "invalid option";
-    case Ipopt::OUT_OF_MEMORY: return "not enough memory";
-    case Ipopt::INTERNAL_ERROR: return "internal error";
-    case Ipopt::UNASSIGNED: return "unassigned";
+    case Ipopt::SUCCESS:
+      return "optimal solution found";
+    case Ipopt::MAXITER_EXCEEDED:
+      return "maximum number of iterations exceeded";
+    case Ipopt::CPUTIME_EXCEEDED:
+      return "maximum CPU time exceeded";
+    case Ipopt::STOP_AT_TINY_STEP:
+      return "search direction becomes too small";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+      return "solved to acceptable level";
+    case Ipopt::LOCAL_INFEASIBILITY:
+      return "converged to a point of local infeasibility";
+    case Ipopt::USER_REQUESTED_STOP:
+      return "stopped by the user";
+    case Ipopt::FEASIBLE_POINT_FOUND:
+      return "feasible point found";
+    case Ipopt::DIVERGING_ITERATES:
+      return "iterates diverging";
+    case Ipopt::RESTORATION_FAILURE:
+      return "restoration phase failed";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION:
+      return "error in step computation";
+    case Ipopt::INVALID_NUMBER_DETECTED:
+      return "invalid number in NLP function or derivative detected";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
+      return "problem has too few degrees of freedom";
+    case Ipopt::INVALID_OPTION:
+      return "invalid option";
+    case Ipopt::OUT_OF_MEMORY:
+      return "not enough memory";
+    case Ipopt::INTERNAL_ERROR:
+      return "internal error";
+    case Ipopt::UNASSIGNED:
+      return "unassigned";
   }
   return "unknown";
 }
@@ -73,8 +88,13 @@ bool all_finite(const double* v, int n) {
 class OcpTnlp final : public Ipopt::TNLP {
  public:
   OcpTnlp(const Transcription& tr, WarmStartIterate start, bool exact_hessian, bool scale)
-      : m_tr(tr), m_start(std::move(start.z)), m_start_zl(std::move(start.z_lo)), m_start_zu(std::move(start.z_hi)),
-        m_start_lambda(std::move(start.lambda)), m_exact(exact_hessian), m_scale(scale) {}
+      : m_tr(tr),
+        m_start(std::move(start.z)),
+        m_start_zl(std::move(start.z_lo)),
+        m_start_zu(std::move(start.z_hi)),
+        m_start_lambda(std::move(start.lambda)),
+        m_exact(exact_hessian),
+        m_scale(scale) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
     n = m_tr.num_variables();
@@ -108,8 +128,8 @@ class OcpTnlp final : public Ipopt::TNLP {
     if (init_lambda) std::copy(m_start_lambda.begin(), m_start_lambda.end(), lambda);
     return true;
   }
-  bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n, Number* x_scaling,
-                              bool& use_g_scaling, Index m, Number* g_scaling) override {
+  bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n, Number* x_scaling, bool& use_g_scaling,
+                              Index m, Number* g_scaling) override {
     if (!m_scale) {
       obj_scaling = 1.0;
       use_x_scaling = use_g_scaling = false;
@@ -251,9 +271,9 @@ std::vector<std::pair<std::string, std::string>> warm_start_ipopt_defaults() {
 
 void retain_freed_memory() {
 #if defined(__GLIBC__)
-  mallopt(M_MMAP_MAX, 0);                  // no mmap'ed blocks: everything from the heap
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);      // keep up to 1 GiB of freed heap top instead of trimming
-  mallopt(M_TOP_PAD, 64 << 20);            // grow the heap in 64 MiB steps
+  mallopt(M_MMAP_MAX, 0);              // no mmap'ed blocks: everything from the heap
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);  // keep up to 1 GiB of freed heap top instead of trimming
+  mallopt(M_TOP_PAD, 64 << 20);        // grow the heap in 64 MiB steps
 #endif
 }
 

@@ -1,12 +1,10 @@
-#include <sens/ocp/transcription.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
-#include <string>
-
 #include <sens/error.hpp>
+#include <sens/ocp/transcription.hpp>
+#include <string>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
@@ -25,17 +23,22 @@ JacobianScheme parse_jacobian_scheme(std::string_view s) {
   if (s == "cd5") return JacobianScheme::cd5;
   if (s == "cd7") return JacobianScheme::cd7;
   if (s == "complex-step") return JacobianScheme::complex_step;
-  throw Error(ErrorKind::invalid_input, "unknown Jacobian scheme '" + std::string(s) +
-                                            "'; accepted: dual, cd3, cd5, cd7, complex-step");
+  throw Error(ErrorKind::invalid_input,
+              "unknown Jacobian scheme '" + std::string(s) + "'; accepted: dual, cd3, cd5, cd7, complex-step");
 }
 
 const char* to_string(JacobianScheme s) noexcept {
   switch (s) {
-    case JacobianScheme::dual: return "dual";
-    case JacobianScheme::cd3: return "cd3";
-    case JacobianScheme::cd5: return "cd5";
-    case JacobianScheme::cd7: return "cd7";
-    case JacobianScheme::complex_step: return "complex-step";
+    case JacobianScheme::dual:
+      return "dual";
+    case JacobianScheme::cd3:
+      return "cd3";
+    case JacobianScheme::cd5:
+      return "cd5";
+    case JacobianScheme::cd7:
+      return "cd7";
+    case JacobianScheme::complex_step:
+      return "complex-step";
   }
   return "?";
 }
@@ -49,7 +52,8 @@ void validate(const OcpProblem& p) {
   const auto nc = static_cast<std::size_t>(p.dynamics->control_dim());
   auto size_is = [&](const std::vector<double>& v, std::size_t n, const char* what) {
     if (v.size() != n)
-      fail(std::string(what) + " has " + std::to_string(v.size()) + " values, but " + std::to_string(n) + " are expected");
+      fail(std::string(what) + " has " + std::to_string(v.size()) + " values, but " + std::to_string(n) +
+           " are expected");
   };
   size_is(p.x_lo, ns, "x_lo");
   size_is(p.x_hi, ns, "x_hi");
@@ -154,9 +158,7 @@ Transcription::Transcription(OcpProblem problem, int nodes, JacobianScheme schem
   }
 }
 
-double Transcription::node_time(int i, double tf) const {
-  return m_p.t0 + 0.5 * (tf - m_p.t0) * (m_lgr.tau[i] + 1.0);
-}
+double Transcription::node_time(int i, double tf) const { return m_p.t0 + 0.5 * (tf - m_p.t0) * (m_lgr.tau[i] + 1.0); }
 
 void Transcription::bounds(double* z_lo, double* z_hi, double* g_lo, double* g_hi) const {
   for (int s = 0; s < m_ns; ++s) {
@@ -246,7 +248,8 @@ void Transcription::mayer_derivatives(const double* xf, double tf, double* grad,
   std::fill(hess, hess + m * m, 0.0);
   if (!m_p.mayer) return;
   if (m > SENS_MAX_WIDTH) {
-    throw Error(ErrorKind::unsupported, "the Mayer term needs state dimension + 1 <= " + std::to_string(SENS_MAX_WIDTH));
+    throw Error(ErrorKind::unsupported,
+                "the Mayer term needs state dimension + 1 <= " + std::to_string(SENS_MAX_WIDTH));
   }
   std::array<MayerHyperDual, SENS_MAX_WIDTH> x{};
   for (int s = 0; s < m_ns; ++s) x[s] = MayerHyperDual::variable(xf[s], s);
@@ -410,8 +413,10 @@ void Transcription::jacobian_values(const double* z, double* values) const {
     for (int s = 0; s < m_ns; ++s) {
       const int* dpos = &m_jd_pos[(static_cast<std::size_t>(i - 1) * m_ns + s) * (m_n + 1)];
       for (int j = 0; j <= m_n; ++j) {
-        if (j == i) values[dpos[j]] += drow[j];
-        else values[dpos[j]] = drow[j];
+        if (j == i)
+          values[dpos[j]] += drow[j];
+        else
+          values[dpos[j]] = drow[j];
       }
     }
     // Jac_Th (Eq. 43): dF_i/dtf = -f_i / 2.

@@ -8,9 +8,6 @@
 #include <map>
 #include <memory>
 #include <numbers>
-#include <string>
-#include <vector>
-
 #include <sens/backends/complex_step.hpp>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/finite_difference.hpp>
@@ -25,6 +22,8 @@
 #include <sens/models/shuttle_reentry.hpp>
 #include <sens/models/two_body.hpp>
 #include <sens/models/two_body_j2.hpp>
+#include <string>
+#include <vector>
 
 namespace sens_test {
 
@@ -58,8 +57,8 @@ inline const sens::Dynamics& dynamics_of(const std::string& name) {
 
 // The seed's Table 1 orbit (a = 8300 km, e = 0.49, i = 35, RAAN = 20, argp = 9, nu = 0 deg).
 inline Vec seed_state() {
-  const std::array<double, 6> x = sens::elements_to_cartesian({8300.0, 0.49, 35 * deg, 20 * deg, 9 * deg, 0.0},
-                                                              398600.4418);
+  const std::array<double, 6> x =
+      sens::elements_to_cartesian({8300.0, 0.49, 35 * deg, 20 * deg, 9 * deg, 0.0}, 398600.4418);
   return Vec(x.begin(), x.end());
 }
 inline double seed_period() { return 2 * pi * std::sqrt(8300.0 * 8300.0 * 8300.0 / 398600.4418); }
@@ -75,13 +74,14 @@ inline ModelCase model_case(const std::string& name) {
   if (name == "orbit_raising") return {name, &dynamics_of(name), {1.0, 0.0, 0.0, 1.0}, {0.3}, 3.0, 1e-14};
   // Betts' entry interface (h = 260000 ft, v = 25600 ft/s, gamma = -1 deg, psi = 90 deg), 200 s of
   // flight at alpha = 17 deg, bank = -75 deg.
-  return {name, &dynamics_of(name), {260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg}, {17.0 * deg, -75.0 * deg},
-          200.0, 1e-13};
+  return {
+      name, &dynamics_of(name), {260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg}, {17.0 * deg, -75.0 * deg}, 200.0,
+      1e-13};
 }
 
 inline const std::vector<std::string>& model_names() {
   static const std::vector<std::string> names = {"two_body", "two_body_j2", "cr3bp", "orbit_raising",
-                                                  "shuttle_reentry"};
+                                                 "shuttle_reentry"};
   return names;
 }
 

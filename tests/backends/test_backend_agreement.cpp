@@ -40,25 +40,25 @@ Tolerance tolerance(const std::string& backend, const std::string& model) {
     return {1e-13, 2e-13, 1e-13};
   if (backend == "complex_step") return {1e-13, 0.0, 1e-13};
   static const std::map<std::string, Tolerance> fd = {
-      {"fd3/two_body", {2e-07, 2e-04, 0.0}},  // measured 3.23e-08 3.37e-05 0.00e+00
-      {"fd3/two_body_j2", {1e-08, 5e-06, 0.0}},  // measured 1.21e-09 6.47e-07 0.00e+00
-      {"fd3/cr3bp", {5e-08, 2e-05, 0.0}},  // measured 4.88e-09 3.07e-06 0.00e+00
-      {"fd3/orbit_raising", {2e-09, 5e-06, 2e-08}},  // measured 3.71e-10 6.12e-07 3.82e-09
-      {"fd3/shuttle_reentry", {1e-07, 1e-04, 1e-09}},  // measured 1.02e-08 1.27e-05 1.40e-10
-      {"fd5/two_body", {1e-05, 5e-03, 0.0}},  // measured 1.92e-06 7.27e-04 0.00e+00
-      {"fd5/two_body_j2", {1e-08, 2e-06, 0.0}},  // measured 1.24e-09 2.98e-07 0.00e+00
-      {"fd5/cr3bp", {2e-07, 5e-05, 0.0}},  // measured 2.31e-08 5.40e-06 0.00e+00
-      {"fd5/orbit_raising", {2e-09, 2e-06, 1e-10}},  // measured 3.27e-10 3.00e-07 1.70e-11
-      {"fd5/shuttle_reentry", {5e-06, 1e-03, 2e-10}},  // measured 8.11e-07 1.52e-04 2.65e-11
-      {"fd7/two_body", {2e-02, 5e-01, 0.0}},  // measured 2.03e-03 6.11e-02 0.00e+00
-      {"fd7/two_body_j2", {5e-07, 5e-05, 0.0}},  // measured 4.77e-08 5.66e-06 0.00e+00
-      {"fd7/cr3bp", {2e-05, 5e-03, 0.0}},  // measured 3.53e-06 5.20e-04 0.00e+00
-      {"fd7/orbit_raising", {1e-07, 5e-05, 2e-11}},  // measured 1.25e-08 5.56e-06 2.92e-12
-      {"fd7/shuttle_reentry", {5e-03, 1e-01, 2e-09}},  // measured 8.79e-04 1.94e-02 2.02e-10
-      {"fd5_adaptive/two_body", {1e-05, 5e-03, 0.0}},  // measured 1.92e-06 7.27e-04 0.00e+00
-      {"fd5_adaptive/two_body_j2", {1e-08, 2e-06, 0.0}},  // measured 1.24e-09 2.98e-07 0.00e+00
-      {"fd5_adaptive/cr3bp", {2e-07, 5e-05, 0.0}},  // measured 2.31e-08 5.40e-06 0.00e+00
-      {"fd5_adaptive/orbit_raising", {2e-09, 2e-06, 5e-10}},  // measured 3.28e-10 3.00e-07 8.18e-11
+      {"fd3/two_body", {2e-07, 2e-04, 0.0}},                    // measured 3.23e-08 3.37e-05 0.00e+00
+      {"fd3/two_body_j2", {1e-08, 5e-06, 0.0}},                 // measured 1.21e-09 6.47e-07 0.00e+00
+      {"fd3/cr3bp", {5e-08, 2e-05, 0.0}},                       // measured 4.88e-09 3.07e-06 0.00e+00
+      {"fd3/orbit_raising", {2e-09, 5e-06, 2e-08}},             // measured 3.71e-10 6.12e-07 3.82e-09
+      {"fd3/shuttle_reentry", {1e-07, 1e-04, 1e-09}},           // measured 1.02e-08 1.27e-05 1.40e-10
+      {"fd5/two_body", {1e-05, 5e-03, 0.0}},                    // measured 1.92e-06 7.27e-04 0.00e+00
+      {"fd5/two_body_j2", {1e-08, 2e-06, 0.0}},                 // measured 1.24e-09 2.98e-07 0.00e+00
+      {"fd5/cr3bp", {2e-07, 5e-05, 0.0}},                       // measured 2.31e-08 5.40e-06 0.00e+00
+      {"fd5/orbit_raising", {2e-09, 2e-06, 1e-10}},             // measured 3.27e-10 3.00e-07 1.70e-11
+      {"fd5/shuttle_reentry", {5e-06, 1e-03, 2e-10}},           // measured 8.11e-07 1.52e-04 2.65e-11
+      {"fd7/two_body", {2e-02, 5e-01, 0.0}},                    // measured 2.03e-03 6.11e-02 0.00e+00
+      {"fd7/two_body_j2", {5e-07, 5e-05, 0.0}},                 // measured 4.77e-08 5.66e-06 0.00e+00
+      {"fd7/cr3bp", {2e-05, 5e-03, 0.0}},                       // measured 3.53e-06 5.20e-04 0.00e+00
+      {"fd7/orbit_raising", {1e-07, 5e-05, 2e-11}},             // measured 1.25e-08 5.56e-06 2.92e-12
+      {"fd7/shuttle_reentry", {5e-03, 1e-01, 2e-09}},           // measured 8.79e-04 1.94e-02 2.02e-10
+      {"fd5_adaptive/two_body", {1e-05, 5e-03, 0.0}},           // measured 1.92e-06 7.27e-04 0.00e+00
+      {"fd5_adaptive/two_body_j2", {1e-08, 2e-06, 0.0}},        // measured 1.24e-09 2.98e-07 0.00e+00
+      {"fd5_adaptive/cr3bp", {2e-07, 5e-05, 0.0}},              // measured 2.31e-08 5.40e-06 0.00e+00
+      {"fd5_adaptive/orbit_raising", {2e-09, 2e-06, 5e-10}},    // measured 3.28e-10 3.00e-07 8.18e-11
       {"fd5_adaptive/shuttle_reentry", {5e-06, 1e-03, 2e-10}},  // measured 8.11e-07 1.52e-04 2.64e-11
   };
   return fd.at(backend + "/" + model);
@@ -94,7 +94,8 @@ TEST_P(BackendAgreement, MatchesVariational) {
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)
         for (int k = 0; k < j; ++k)
-          ASSERT_EQ(r.stt[(i * n + j) * n + k], r.stt[(i * n + k) * n + j]) << "Psi[" << i << "][" << j << "][" << k << "]";
+          ASSERT_EQ(r.stt[(i * n + j) * n + k], r.stt[(i * n + k) * n + j])
+              << "Psi[" << i << "][" << j << "][" << k << "]";
   }
 }
 

@@ -56,8 +56,8 @@ TEST_P(FiniteDifferenceOrder, StmErrorFallsAsHToTheStencilOrder) {
   std::vector<double> hs, errs;
   for (int s = 0; s < oc.points; ++s) {
     const double h = oc.h_max / std::pow(2.0, s);
-    const sens::Result r = run(mc, "finite-difference",
-                               {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 1, false, tf);
+    const sens::Result r =
+        run(mc, "finite-difference", {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 1, false, tf);
     hs.push_back(h);
     errs.push_back(rel_diff(r.stm, exact.stm));
   }
@@ -86,8 +86,8 @@ TEST_P(FiniteDifferenceSttOrder, SttErrorFallsAsHToTheStencilOrder) {
   std::vector<double> hs, errs;
   for (int s = 0; s < oc.points; ++s) {
     const double h = oc.h_max / std::pow(2.0, s);
-    const sens::Result r = run(mc, "finite-difference",
-                               {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 2, false, tf);
+    const sens::Result r =
+        run(mc, "finite-difference", {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 2, false, tf);
     hs.push_back(h);
     errs.push_back(rel_diff(r.stt, exact.stt));
   }
@@ -113,8 +113,8 @@ TEST(FiniteDifferenceScan, ErrorCurvesAreVShaped) {
     std::printf("[fd-scan] CD%d:", stencil);
     std::vector<double> errs;
     for (double h = 1e-1; h > 1e-13; h /= 10) {
-      const sens::Result r = run(mc, "finite-difference", {{"stencil", std::to_string(stencil)}, {"step", fmt_step(h)}}, 1,
-                                 false, tf);
+      const sens::Result r =
+          run(mc, "finite-difference", {{"stencil", std::to_string(stencil)}, {"step", fmt_step(h)}}, 1, false, tf);
       errs.push_back(rel_diff(r.stm, exact.stm));
       std::printf(" %.0e:%.1e", h, errs.back());
     }
@@ -185,10 +185,11 @@ TEST_P(HyperDualVsDual, StmAgreesAfterManyRevolutions) {
   const double e = rel_diff(h.stm, d.stm);
   // Where the difference comes from: variational order 1 evaluates f at Dual points, order 2 at
   // HyperDual points.
-  std::printf("[hyperdual] %3d revs: stm hyperdual vs dual %.2e%s; variational o1 vs dual %.2e, o2 vs hyperdual %.2e,"
-              " o1 vs o2 %.2e\n",
-              revs, e, h.stm == d.stm ? " (bit-identical)" : "", rel_diff(v1.stm, d.stm), rel_diff(v2.stm, h.stm),
-              rel_diff(v1.stm, v2.stm));
+  std::printf(
+      "[hyperdual] %3d revs: stm hyperdual vs dual %.2e%s; variational o1 vs dual %.2e, o2 vs hyperdual %.2e,"
+      " o1 vs o2 %.2e\n",
+      revs, e, h.stm == d.stm ? " (bit-identical)" : "", rel_diff(v1.stm, d.stm), rel_diff(v2.stm, h.stm),
+      rel_diff(v1.stm, v2.stm));
   EXPECT_EQ(h.xf, d.xf);
   // Before the gradient rules were unified (double / HyperDual differed by one rounding) this was
   // 7.7e-16, 4.1e-13 and 1.5e-12 after 1, 10 and 100 revolutions.

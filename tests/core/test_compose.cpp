@@ -1,12 +1,11 @@
 // Tests of STM/STT composition (seed paper Eq. 4 and 5): against the chain rule of explicit maps,
 // against the naive O(n^5) formula, associativity, identity, tree == sequential, symmetry.
-#include <sens/sensitivity/compose.hpp>
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sens/sensitivity/compose.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>

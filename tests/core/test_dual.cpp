@@ -1,8 +1,6 @@
 // Tests of sens::Dual: every rule against its analytic derivative (to 1e-14, relative) and
 // against a 5-point central difference of the plain-double function (to 1e-8); the value part is
 // checked bit for bit against the double computation.
-#include "sens/scalar/dual.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +13,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "sens/scalar/dual.hpp"
 #include "sens/scalar/eigen_support.hpp"
 #include "sens/scalar/scalar_traits.hpp"
 
@@ -27,14 +26,13 @@ constexpr double kExact = 1e-14;  // analytic rule, relative
 constexpr double kFd = 1e-8;      // 5-point central difference, relative to max(1, |expected|)
 
 // |actual - expected| <= tol, with the operands printed on failure.
-::testing::AssertionResult Close(const char* a_expr, const char* e_expr, const char*, double a, double e,
-                                 double tol) {
+::testing::AssertionResult Close(const char* a_expr, const char* e_expr, const char*, double a, double e, double tol) {
   if (std::abs(a - e) <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << a_expr << " = " << a << " differs from " << e_expr << " = " << e
-                                       << " by " << std::abs(a - e) << " > " << tol;
+  return ::testing::AssertionFailure() << a_expr << " = " << a << " differs from " << e_expr << " = " << e << " by "
+                                       << std::abs(a - e) << " > " << tol;
 }
-#define EXPECT_REL(a, e, rel) EXPECT_PRED_FORMAT3(Close, a, e, (rel) * std::abs(e) + ((e) == 0.0 ? (rel) : 0.0))
-#define EXPECT_FD(a, e) EXPECT_PRED_FORMAT3(Close, a, e, kFd * std::max(1.0, std::abs(e)))
+#define EXPECT_REL(a, e, rel) EXPECT_PRED_FORMAT3(Close, a, e, (rel)*std::abs(e) + ((e) == 0.0 ? (rel) : 0.0))
+#define EXPECT_FD(a, e) EXPECT_PRED_FORMAT3(Close, a, e, kFd* std::max(1.0, std::abs(e)))
 
 // 5-point central difference of f(p) in coordinate j: (-f(+2h) + 8 f(+h) - 8 f(-h) + f(-2h)) / 12h.
 template <class F>
@@ -330,8 +328,7 @@ TEST(Dual, Abs) {
 TEST(Dual, Hypot) {
   check_binary([](auto a, auto b) { return hypot(a, b); },
                [](double a, double b) { return a / std::sqrt(a * a + b * b); },
-               [](double a, double b) { return b / std::sqrt(a * a + b * b); },
-               {{3.0, 4.0}, {-1.0, 0.5}, {0.2, -2.0}});
+               [](double a, double b) { return b / std::sqrt(a * a + b * b); }, {{3.0, 4.0}, {-1.0, 0.5}, {0.2, -2.0}});
 }
 
 TEST(Dual, HypotMixedWithDouble) {
@@ -358,8 +355,7 @@ TEST(Dual, PowDoubleDual) {
 
 TEST(Dual, PowDualDual) {
   check_binary([](auto a, auto b) { return pow(a, b); }, [](double a, double b) { return b * std::pow(a, b - 1); },
-               [](double a, double b) { return std::pow(a, b) * std::log(a); },
-               {{0.7, 1.5}, {2.0, -0.5}, {1.3, 2.0}});
+               [](double a, double b) { return std::pow(a, b) * std::log(a); }, {{0.7, 1.5}, {2.0, -0.5}, {1.3, 2.0}});
 }
 
 // The numbered cases of dual.hpp.

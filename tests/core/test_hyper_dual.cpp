@@ -3,8 +3,6 @@
 // derivatives (to 1e-14, relative to the size of the terms) and against 5-point central
 // differences: the gradient of the plain-double function, the Hessian of the hyper-dual gradient
 // (to 1e-8). The value part is checked bit for bit against the double computation.
-#include "sens/scalar/hyper_dual.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +15,7 @@
 #include <utility>
 
 #include "sens/scalar/eigen_support.hpp"
+#include "sens/scalar/hyper_dual.hpp"
 #include "sens/scalar/scalar_traits.hpp"
 
 namespace {
@@ -27,14 +26,13 @@ using H3 = HyperDual<3>;
 constexpr double kExact = 1e-14;
 constexpr double kFd = 1e-8;
 
-::testing::AssertionResult Close(const char* a_expr, const char* e_expr, const char*, double a, double e,
-                                 double tol) {
+::testing::AssertionResult Close(const char* a_expr, const char* e_expr, const char*, double a, double e, double tol) {
   if (std::abs(a - e) <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << a_expr << " = " << a << " differs from " << e_expr << " = " << e
-                                       << " by " << std::abs(a - e) << " > " << tol;
+  return ::testing::AssertionFailure() << a_expr << " = " << a << " differs from " << e_expr << " = " << e << " by "
+                                       << std::abs(a - e) << " > " << tol;
 }
-#define EXPECT_REL(a, e, rel) EXPECT_PRED_FORMAT3(Close, a, e, (rel) * std::abs(e) + ((e) == 0.0 ? (rel) : 0.0))
-#define EXPECT_FD(a, e) EXPECT_PRED_FORMAT3(Close, a, e, kFd * std::max(1.0, std::abs(e)))
+#define EXPECT_REL(a, e, rel) EXPECT_PRED_FORMAT3(Close, a, e, (rel)*std::abs(e) + ((e) == 0.0 ? (rel) : 0.0))
+#define EXPECT_FD(a, e) EXPECT_PRED_FORMAT3(Close, a, e, kFd* std::max(1.0, std::abs(e)))
 
 using Vec3 = std::array<double, 3>;
 
@@ -203,17 +201,26 @@ TEST(HyperDual, UnaryPlusMinus) {
 }
 
 TEST(HyperDual, Add) {
-  check_binary([](auto a, auto b) { return a + b; }, [](double, double) { return Partials{1, 1, 0, 0, 0}; },
+  check_binary([](auto a, auto b) { return a + b; },
+               [](double, double) {
+                 return Partials{1, 1, 0, 0, 0};
+               },
                {{0.5, 1.5}, {-2.0, 3.0}});
 }
 
 TEST(HyperDual, Subtract) {
-  check_binary([](auto a, auto b) { return a - b; }, [](double, double) { return Partials{1, -1, 0, 0, 0}; },
+  check_binary([](auto a, auto b) { return a - b; },
+               [](double, double) {
+                 return Partials{1, -1, 0, 0, 0};
+               },
                {{0.5, 1.5}, {-2.0, 3.0}});
 }
 
 TEST(HyperDual, Multiply) {
-  check_binary([](auto a, auto b) { return a * b; }, [](double a, double b) { return Partials{b, a, 0, 1, 0}; },
+  check_binary([](auto a, auto b) { return a * b; },
+               [](double a, double b) {
+                 return Partials{b, a, 0, 1, 0};
+               },
                {{0.5, 1.5}, {-2.0, 3.0}});
 }
 
@@ -446,18 +453,18 @@ TEST(HyperDual, PowEdgeCases) {
     EXPECT_EQ(r.g[0], g);
     EXPECT_EQ(r.h[0], h);
   };
-  expect(pow(zero, 0.0), 1.0, 0.0, 0.0);                     // 1
-  expect(pow(H1::variable(-2.0, 0), 0.0), 1.0, 0.0, 0.0);    // 1
-  expect(pow(zero, 1.0), 0.0, 1.0, 0.0);                     // 1b
-  expect(pow(zero, 2.0), 0.0, 0.0, 2.0);                     // 2
-  expect(pow(zero, 3.0), 0.0, 0.0, 0.0);                     // 2
+  expect(pow(zero, 0.0), 1.0, 0.0, 0.0);                       // 1
+  expect(pow(H1::variable(-2.0, 0), 0.0), 1.0, 0.0, 0.0);      // 1
+  expect(pow(zero, 1.0), 0.0, 1.0, 0.0);                       // 1b
+  expect(pow(zero, 2.0), 0.0, 0.0, 2.0);                       // 2
+  expect(pow(zero, 3.0), 0.0, 0.0, 0.0);                       // 2
   expect(pow(H1::variable(-2.0, 0), 3.0), -8.0, 12.0, -12.0);  // 2, negative base
-  const H1 half = pow(zero, 0.5);                            // 3
+  const H1 half = pow(zero, 0.5);                              // 3
   EXPECT_EQ(half.g[0], HUGE_VAL);
   EXPECT_EQ(pow(zero, 1.5).g[0], 0.0);
   EXPECT_EQ(pow(zero, 1.5).h[0], HUGE_VAL);
   EXPECT_TRUE(std::isnan(pow(H1::variable(-2.0, 0), 0.5).g[0]));
-  expect(pow(0.0, H1::variable(2.0, 0)), 0.0, 0.0, 0.0);     // 4
+  expect(pow(0.0, H1::variable(2.0, 0)), 0.0, 0.0, 0.0);  // 4
   const H1 two = pow(2.0, H1::variable(3.0, 0));
   EXPECT_EQ(two.v, 8.0);
   EXPECT_REL(two.g[0], 8.0 * std::numbers::ln2, kExact);

@@ -3,8 +3,6 @@
 // e2, e12 are checked against the analytic dF/dx_j, dF/dx_k, d2F/dx_j dx_k (to 1e-14, relative
 // to the size of the terms) and against 5-point central differences (e1: of the plain-double
 // function; e12: of the hyper-pair e1), to 1e-8. The value part is checked bit for bit.
-#include "sens/scalar/hyper_pair.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +15,7 @@
 #include <utility>
 
 #include "sens/scalar/eigen_support.hpp"
+#include "sens/scalar/hyper_pair.hpp"
 #include "sens/scalar/scalar_traits.hpp"
 
 namespace {
@@ -27,14 +26,13 @@ using HP = HyperPair;
 constexpr double kExact = 1e-14;
 constexpr double kFd = 1e-8;
 
-::testing::AssertionResult Close(const char* a_expr, const char* e_expr, const char*, double a, double e,
-                                 double tol) {
+::testing::AssertionResult Close(const char* a_expr, const char* e_expr, const char*, double a, double e, double tol) {
   if (std::abs(a - e) <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << a_expr << " = " << a << " differs from " << e_expr << " = " << e
-                                       << " by " << std::abs(a - e) << " > " << tol;
+  return ::testing::AssertionFailure() << a_expr << " = " << a << " differs from " << e_expr << " = " << e << " by "
+                                       << std::abs(a - e) << " > " << tol;
 }
-#define EXPECT_REL(a, e, rel) EXPECT_PRED_FORMAT3(Close, a, e, (rel) * std::abs(e) + ((e) == 0.0 ? (rel) : 0.0))
-#define EXPECT_FD(a, e) EXPECT_PRED_FORMAT3(Close, a, e, kFd * std::max(1.0, std::abs(e)))
+#define EXPECT_REL(a, e, rel) EXPECT_PRED_FORMAT3(Close, a, e, (rel)*std::abs(e) + ((e) == 0.0 ? (rel) : 0.0))
+#define EXPECT_FD(a, e) EXPECT_PRED_FORMAT3(Close, a, e, kFd* std::max(1.0, std::abs(e)))
 
 using Vec3 = std::array<double, 3>;
 
@@ -189,17 +187,26 @@ TEST(HyperPair, UnaryPlusMinus) {
 }
 
 TEST(HyperPair, Add) {
-  check_binary([](auto a, auto b) { return a + b; }, [](double, double) { return Partials{1, 1, 0, 0, 0}; },
+  check_binary([](auto a, auto b) { return a + b; },
+               [](double, double) {
+                 return Partials{1, 1, 0, 0, 0};
+               },
                {{0.5, 1.5}, {-2.0, 3.0}});
 }
 
 TEST(HyperPair, Subtract) {
-  check_binary([](auto a, auto b) { return a - b; }, [](double, double) { return Partials{1, -1, 0, 0, 0}; },
+  check_binary([](auto a, auto b) { return a - b; },
+               [](double, double) {
+                 return Partials{1, -1, 0, 0, 0};
+               },
                {{0.5, 1.5}, {-2.0, 3.0}});
 }
 
 TEST(HyperPair, Multiply) {
-  check_binary([](auto a, auto b) { return a * b; }, [](double a, double b) { return Partials{b, a, 0, 1, 0}; },
+  check_binary([](auto a, auto b) { return a * b; },
+               [](double a, double b) {
+                 return Partials{b, a, 0, 1, 0};
+               },
                {{0.5, 1.5}, {-2.0, 3.0}});
 }
 
@@ -431,14 +438,14 @@ TEST(HyperPair, PowEdgeCases) {
     EXPECT_EQ(r.e2, d1);
     EXPECT_EQ(r.e12, d2);
   };
-  expect(pow(zero, 0.0), 1.0, 0.0, 0.0);                                  // 1
-  expect(pow(zero, 1.0), 0.0, 1.0, 0.0);                                  // 1b
-  expect(pow(zero, 2.0), 0.0, 0.0, 2.0);                                  // 2
-  expect(pow(zero, 3.0), 0.0, 0.0, 0.0);                                  // 2
-  expect(pow(HP::variable(-2.0, true, true), 3.0), -8.0, 12.0, -12.0);    // 2, negative base
-  EXPECT_EQ(pow(zero, 0.5).e1, HUGE_VAL);                                 // 3
-  EXPECT_EQ(pow(zero, 1.5).e12, HUGE_VAL);                                // 3
-  expect(pow(0.0, HP::variable(2.0, true, true)), 0.0, 0.0, 0.0);         // 4
+  expect(pow(zero, 0.0), 1.0, 0.0, 0.0);                                    // 1
+  expect(pow(zero, 1.0), 0.0, 1.0, 0.0);                                    // 1b
+  expect(pow(zero, 2.0), 0.0, 0.0, 2.0);                                    // 2
+  expect(pow(zero, 3.0), 0.0, 0.0, 0.0);                                    // 2
+  expect(pow(HP::variable(-2.0, true, true), 3.0), -8.0, 12.0, -12.0);      // 2, negative base
+  EXPECT_EQ(pow(zero, 0.5).e1, HUGE_VAL);                                   // 3
+  EXPECT_EQ(pow(zero, 1.5).e12, HUGE_VAL);                                  // 3
+  expect(pow(0.0, HP::variable(2.0, true, true)), 0.0, 0.0, 0.0);           // 4
   expect(pow(HP::variable(-2.0, true, true), HP(3.0)), -8.0, 12.0, -12.0);  // 5
   expect(pow(HP(0.0), HP::variable(2.0, true, true)), 0.0, 0.0, 0.0);       // 6
   // 7: base along eps1, exponent along eps2, base 0 and exponent 2: d/da = 0, d/db = 0, d2/da db = 0.

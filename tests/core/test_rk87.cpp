@@ -1,14 +1,13 @@
 // Tests of the RK8(7)13M tableau and integrator: order conditions, observed convergence order,
 // the embedded error estimate, the adaptive driver on Kepler orbits, mesh replay, scalar-type
 // independence of the mesh (complex step) and every failure status.
-#include <sens/integrator/rk87.hpp>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <numbers>
+#include <sens/integrator/rk87.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>

@@ -1,10 +1,9 @@
 // The first-order parts of HyperDual (gradient) and HyperPair (e1, e2) are computed with exactly
 // the floating-point operations of Dual, so that `dual`, `hyperdual` and `variational` give
 // bit-identical STMs (every exact backend differentiates the same discrete map the same way).
-#include <random>
-
 #include <gtest/gtest.h>
 
+#include <random>
 #include <sens/scalar/scalar_traits.hpp>
 
 namespace {
@@ -46,41 +45,41 @@ void expect_first_order_bit_identical(const char* name, F f, double lo = 0.1, do
 // three arguments (arguments in (0.1, 0.9)).
 template <class Op>
 void for_each_operation(Op op) {
-  op("add", [](auto a, auto b, auto){ return a+b; });
-  op("mul", [](auto a, auto b, auto){ return a*b; });
-  op("div", [](auto a, auto b, auto){ return a/b; });
-  op("ddiv", [](auto, auto b, auto){ return 2.5/b; });
-  op("divd", [](auto a, auto, auto){ return a/2.5; });
-  op("muld", [](auto a, auto, auto){ return 2.5*a; });
-  op("sqrt", [](auto, auto b, auto){ return sqrt(b); });
-  op("cbrt", [](auto, auto b, auto){ return cbrt(b); });
-  op("exp", [](auto a, auto, auto){ return exp(a); });
-  op("log", [](auto, auto b, auto){ return log(b); });
-  op("sin", [](auto a, auto, auto){ return sin(a); });
-  op("cos", [](auto a, auto, auto){ return cos(a); });
-  op("tan", [](auto a, auto, auto){ return tan(a); });
-  op("asin", [](auto a, auto, auto){ return asin(a); });
-  op("acos", [](auto a, auto, auto){ return acos(a); });
-  op("atan", [](auto a, auto, auto){ return atan(a); });
-  op("atan2", [](auto a, auto b, auto){ return atan2(a,b); });
-  op("atan2d", [](auto a, auto, auto){ return atan2(a,0.7); });
-  op("datan2", [](auto a, auto, auto){ return atan2(0.7,a); });
-  op("sinh", [](auto a, auto, auto){ return sinh(a); });
-  op("cosh", [](auto a, auto, auto){ return cosh(a); });
-  op("tanh", [](auto a, auto, auto){ return tanh(a); });
-  op("abs", [](auto, auto, auto c){ return abs(c); });
-  op("hypot", [](auto a, auto b, auto){ return hypot(a,b); });
-  op("hypotd", [](auto a, auto, auto){ return hypot(a,0.3); });
-  op("dhypot", [](auto a, auto, auto){ return hypot(0.3,a); });
-  op("powd", [](auto, auto b, auto){ return pow(b,3.07); });
-  op("powi", [](auto, auto b, auto){ return pow(b,3.0); });
-  op("pow2", [](auto, auto b, auto){ return pow(b,2.0); });
-  op("powh", [](auto, auto b, auto){ return pow(b,0.5); });
-  op("pow", [](auto a, auto b, auto){ return pow(b,a); });
-  op("dpow", [](auto a, auto, auto){ return pow(2.0,a); });
-  op("sub", [](auto a, auto b, auto){ return a-b; });
-  op("dsub", [](auto a, auto, auto){ return 1.5-a; });
-  op("neg", [](auto a, auto, auto){ return -a; });
+  op("add", [](auto a, auto b, auto) { return a + b; });
+  op("mul", [](auto a, auto b, auto) { return a * b; });
+  op("div", [](auto a, auto b, auto) { return a / b; });
+  op("ddiv", [](auto, auto b, auto) { return 2.5 / b; });
+  op("divd", [](auto a, auto, auto) { return a / 2.5; });
+  op("muld", [](auto a, auto, auto) { return 2.5 * a; });
+  op("sqrt", [](auto, auto b, auto) { return sqrt(b); });
+  op("cbrt", [](auto, auto b, auto) { return cbrt(b); });
+  op("exp", [](auto a, auto, auto) { return exp(a); });
+  op("log", [](auto, auto b, auto) { return log(b); });
+  op("sin", [](auto a, auto, auto) { return sin(a); });
+  op("cos", [](auto a, auto, auto) { return cos(a); });
+  op("tan", [](auto a, auto, auto) { return tan(a); });
+  op("asin", [](auto a, auto, auto) { return asin(a); });
+  op("acos", [](auto a, auto, auto) { return acos(a); });
+  op("atan", [](auto a, auto, auto) { return atan(a); });
+  op("atan2", [](auto a, auto b, auto) { return atan2(a, b); });
+  op("atan2d", [](auto a, auto, auto) { return atan2(a, 0.7); });
+  op("datan2", [](auto a, auto, auto) { return atan2(0.7, a); });
+  op("sinh", [](auto a, auto, auto) { return sinh(a); });
+  op("cosh", [](auto a, auto, auto) { return cosh(a); });
+  op("tanh", [](auto a, auto, auto) { return tanh(a); });
+  op("abs", [](auto, auto, auto c) { return abs(c); });
+  op("hypot", [](auto a, auto b, auto) { return hypot(a, b); });
+  op("hypotd", [](auto a, auto, auto) { return hypot(a, 0.3); });
+  op("dhypot", [](auto a, auto, auto) { return hypot(0.3, a); });
+  op("powd", [](auto, auto b, auto) { return pow(b, 3.07); });
+  op("powi", [](auto, auto b, auto) { return pow(b, 3.0); });
+  op("pow2", [](auto, auto b, auto) { return pow(b, 2.0); });
+  op("powh", [](auto, auto b, auto) { return pow(b, 0.5); });
+  op("pow", [](auto a, auto b, auto) { return pow(b, a); });
+  op("dpow", [](auto a, auto, auto) { return pow(2.0, a); });
+  op("sub", [](auto a, auto b, auto) { return a - b; });
+  op("dsub", [](auto a, auto, auto) { return 1.5 - a; });
+  op("neg", [](auto a, auto, auto) { return -a; });
 }
 
 TEST(ScalarAgreement, FirstOrderPartsAreBitIdenticalAcrossScalarTypes) {

@@ -470,8 +470,8 @@ std::vector<BadInput> bad_inputs() {
         "out.json"},
        {"--tof: expected a finite time of flight, but nan was given"}},
       {"inf_tof",
-       {"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state, "--tof", "1e999", "--json",
-        "out.json"},
+       {"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state, "--tof", "1e999",
+        "--json", "out.json"},
        {"--tof: expected a finite time of flight, but inf was given"}},
   };
 }

@@ -5,15 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <complex>
 #include <numbers>
-#include <span>
-#include <vector>
-
 #include <sens/backends/variational.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/engine.hpp>
@@ -24,6 +20,8 @@
 #include <sens/models/shuttle_reentry.hpp>
 #include <sens/models/two_body.hpp>
 #include <sens/models/two_body_j2.hpp>
+#include <span>
+#include <vector>
 
 namespace {
 
@@ -59,8 +57,8 @@ Vec central_difference(G&& g, Vec z, int j, double hs) {
 // Richardson central differences of the double rhs (resp. of the dual Jacobian). `scale` gives the
 // natural scale of each z = (x, u) component: steps are 1e-3 * scale, and each entry is compared,
 // after scaling the derivative to those units, relative to the largest scaled entry of its row.
-void expect_derivatives_match_central_differences(const sens::Dynamics& d, const Vec& x, const Vec& u,
-                                                  const Vec& scale, double tol = 1e-8) {
+void expect_derivatives_match_central_differences(const sens::Dynamics& d, const Vec& x, const Vec& u, const Vec& scale,
+                                                  double tol = 1e-8) {
   const int n = d.state_dim(), m = d.control_dim(), w = n + m;
   ASSERT_EQ(static_cast<int>(scale.size()), w);
   Vec z = x;
@@ -74,7 +72,9 @@ void expect_derivatives_match_central_differences(const sens::Dynamics& d, const
   for (int i = 0; i < n; ++i) EXPECT_EQ(d1.f[i], f[i]) << "dual value part differs from the double rhs, row " << i;
 
   // ad(i, j) = d f_i / d z_j from the dual run.
-  auto ad = [&](const sens::RhsDerivatives& r, int i, int j) { return j < n ? r.fx[i * n + j] : r.fu[i * m + (j - n)]; };
+  auto ad = [&](const sens::RhsDerivatives& r, int i, int j) {
+    return j < n ? r.fx[i * n + j] : r.fu[i * m + (j - n)];
+  };
   std::vector<Vec> fd(w);
   for (int j = 0; j < w; ++j) fd[j] = central_difference(split_rhs, z, j, 1e-3 * scale[j]);
   for (int i = 0; i < n; ++i) {
@@ -108,8 +108,7 @@ void expect_derivatives_match_central_differences(const sens::Dynamics& d, const
   for (int i = 0; i < n; ++i) {
     double row = std::abs(f[i]);
     for (int j = 0; j < w; ++j)
-      for (int k = 0; k < w; ++k)
-        row = std::max(row, std::abs(d2.fzz[(i * w + j) * w + k]) * scale[j] * scale[k]);
+      for (int k = 0; k < w; ++k) row = std::max(row, std::abs(d2.fzz[(i * w + j) * w + k]) * scale[j] * scale[k]);
     if (row == 0.0) row = 1.0;
     for (int j = 0; j < w; ++j)
       for (int k = 0; k < w; ++k) {
@@ -419,7 +418,7 @@ TEST(Cr3bp, LyapunovOrbitMonodromyHasTheHamiltonianSpectrum) {
   EXPECT_LT((M * fv - fv).norm(), 1e-10 * mnorm * fv.norm());
   // grad C = (2 grad Omega, -2 v), with grad Omega = acceleration - Coriolis (2 vy, -2 vx, 0).
   const Eigen::Matrix<double, 6, 1> grad_c{2 * (f0[3] - 2 * f0[1]), 2 * (f0[4] + 2 * f0[0]), 2 * f0[5],
-                                           -2 * orbit.x0[3], -2 * orbit.x0[4], -2 * orbit.x0[5]};
+                                           -2 * orbit.x0[3],        -2 * orbit.x0[4],        -2 * orbit.x0[5]};
   EXPECT_LT((M.transpose() * grad_c - grad_c).norm(), 1e-10 * mnorm * grad_c.norm());
 
   // Spectrum: {1, 1} (a Jordan pair, so only sqrt(rounding)-accurate), a real reciprocal pair
@@ -479,7 +478,8 @@ TEST(OrbitRaising, RhsMatchesCartesianNewtonianMotion) {
       const long double rr = std::sqrt(s[0] * s[0] + s[1] * s[1]);
       const long double e_r[2] = {s[0] / rr, s[1] / rr}, e_t[2] = {-e_r[1], e_r[0]};
       for (int k = 0; k < 2; ++k)
-        a[k] = -mu * s[k] / (rr * rr * rr) + thrust * (std::cos((long double)beta) * e_t[k] + std::sin((long double)beta) * e_r[k]);
+        a[k] = -mu * s[k] / (rr * rr * rr) +
+               thrust * (std::cos((long double)beta) * e_t[k] + std::sin((long double)beta) * e_r[k]);
     };
     long double a[2];
     accel(c, a);
@@ -574,8 +574,8 @@ const Vec kShuttleControls2 = {30.0 * deg, 20.0 * deg};
 TEST(ShuttleReentry, RhsMatchesIndependentEvaluationAtBettsInitialState) {
   const sens::ModelDynamics<sens::models::ShuttleReentry> d;
   const Vec f = eval_rhs(d, betts_initial_state(), kShuttleControls);
-  const double ref[6] = {-446.78160479445793,      0.0012094798442559203,  0.0,
-                         -0.36961809364328644,     -5.1801804601172692e-7, -6.5517792017322742e-5};
+  const double ref[6] = {-446.78160479445793,  0.0012094798442559203,  0.0,
+                         -0.36961809364328644, -5.1801804601172692e-7, -6.5517792017322742e-5};
   EXPECT_NEAR(f[0], ref[0], 1e-13 * std::abs(ref[0]));
   EXPECT_NEAR(f[1], ref[1], 1e-13 * std::abs(ref[1]));
   EXPECT_NEAR(f[2], ref[2], 1e-18);  // cos(90 deg) is 6e-17 in double, not 0
@@ -588,8 +588,8 @@ TEST(ShuttleReentry, RhsMatchesIndependentEvaluationAtBettsInitialState) {
 TEST(ShuttleReentry, RhsMatchesIndependentEvaluationOffTheEquator) {
   const sens::ModelDynamics<sens::models::ShuttleReentry> d;
   const Vec f = eval_rhs(d, kShuttlePoint2, kShuttleControls2);
-  const double ref[6] = {-916.007134672056,      0.00091710743061020944, 0.00049755993371924671,
-                         -51.211832519078948,    0.0029704697389768431,  0.0015822082281408702};
+  const double ref[6] = {-916.007134672056,   0.00091710743061020944, 0.00049755993371924671,
+                         -51.211832519078948, 0.0029704697389768431,  0.0015822082281408702};
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(f[i], ref[i], 1e-12 * std::abs(ref[i])) << i;
 }
 
@@ -621,7 +621,8 @@ TEST(ShuttleReentry, SpecificEnergyDecaysAtTheDragPower) {
   // E = v^2/2 - mu/r: dE/dt = v dv/dt + (mu / r^2) dh/dt = -D v / m; lift does no work.
   const sens::ModelDynamics<sens::models::ShuttleReentry> d;
   const double mu = 0.14076539e17, re = 20902900.0, mass = 203000.0 / 32.174;
-  for (const auto& [x, u] : {std::pair{betts_initial_state(), kShuttleControls}, std::pair{kShuttlePoint2, kShuttleControls2}}) {
+  for (const auto& [x, u] :
+       {std::pair{betts_initial_state(), kShuttleControls}, std::pair{kShuttlePoint2, kShuttleControls2}}) {
     const Vec f = eval_rhs(d, x, u);
     const double r = x[0] + re;
     const double rate = x[3] * f[3] + mu / (r * r) * f[0];

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <memory>
-
 #include <sens/model_adapter.hpp>
 #include <sens/models/orbit_raising.hpp>
 #include <sens/models/shuttle_reentry.hpp>

@@ -9,10 +9,9 @@
 #include <cmath>
 #include <complex>
 #include <random>
-#include <vector>
-
 #include <sens/ocp/problems.hpp>
 #include <sens/ocp/transcription.hpp>
+#include <vector>
 
 #include "ocp_test_models.hpp"
 
@@ -23,7 +22,8 @@ namespace {
 // A random point around the cold start: every variable moved by up to 5 % of its typical size.
 std::vector<double> random_point(const Transcription& tr, unsigned seed) {
   std::vector<double> z = tr.cold_start();
-  std::vector<double> lo(tr.num_variables()), hi(tr.num_variables()), glo(tr.num_constraints()), ghi(tr.num_constraints());
+  std::vector<double> lo(tr.num_variables()), hi(tr.num_variables()), glo(tr.num_constraints()),
+      ghi(tr.num_constraints());
   tr.bounds(lo.data(), hi.data(), glo.data(), ghi.data());
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -73,8 +73,10 @@ double worst_row_error(const Transcription& tr, const std::vector<double>& z, co
       mag = std::max(mag, std::fabs(b[e]) / sc.variables[k]);
       err = std::max(err, std::fabs(a[e] - b[e]) / sc.variables[k]);
     }
-    if (mag > 0.0) worst = std::max(worst, err / mag);
-    else worst = std::max(worst, err);
+    if (mag > 0.0)
+      worst = std::max(worst, err / mag);
+    else
+      worst = std::max(worst, err);
   }
   return worst;
 }
@@ -114,7 +116,8 @@ TEST_P(OcpDerivatives, SparseJacobianMatchesDenseComplexStepForEveryScheme) {
     for (const auto& [scheme, tol] : schemes) {
       tr.set_scheme(scheme);
       const auto got = dense_assembled(tr, z);
-      EXPECT_LT(worst_row_error(tr, z, got, ref), tol) << c.name << ", scheme " << to_string(scheme) << ", seed " << seed;
+      EXPECT_LT(worst_row_error(tr, z, got, ref), tol)
+          << c.name << ", scheme " << to_string(scheme) << ", seed " << seed;
     }
   }
 }
@@ -196,7 +199,8 @@ INSTANTIATE_TEST_SUITE_P(Problems, OcpDerivatives,
                          [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(OcpSchemes, ParseAndName) {
-  for (const char* s : {"dual", "cd3", "cd5", "cd7", "complex-step"}) EXPECT_STREQ(to_string(parse_jacobian_scheme(s)), s);
+  for (const char* s : {"dual", "cd3", "cd5", "cd7", "complex-step"})
+    EXPECT_STREQ(to_string(parse_jacobian_scheme(s)), s);
   try {
     (void)parse_jacobian_scheme("cd4");
     FAIL();

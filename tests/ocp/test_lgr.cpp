@@ -8,10 +8,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <vector>
-
 #include <sens/error.hpp>
 #include <sens/ocp/lgr.hpp>
+#include <vector>
 
 using sens::ocp::flipped_radau;
 
@@ -130,9 +129,7 @@ TEST(FlippedRadau, RowsOfDSumToZero) {
   }
 }
 
-TEST(FlippedRadau, RejectsTooFewPoints) {
-  EXPECT_THROW((void)flipped_radau(0), sens::Error);
-}
+TEST(FlippedRadau, RejectsTooFewPoints) { EXPECT_THROW((void)flipped_radau(0), sens::Error); }
 
 TEST(BarycentricInterpolant, ReproducesPolynomialsOfTheNodeDegree) {
   const int n = 60;

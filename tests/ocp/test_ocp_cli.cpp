@@ -2,17 +2,15 @@
 // exact messages of refused input.
 #include <gtest/gtest.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <string>
-#include <vector>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-
 #include <sens/error.hpp>
 #include <sens/plugin/registry.hpp>
+#include <string>
+#include <vector>
 
 #include "ocp_command.hpp"
 

@@ -12,11 +12,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <vector>
-
 #include <sens/integrator/rk87.hpp>
 #include <sens/ocp/problems.hpp>
 #include <sens/ocp/solver.hpp>
+#include <vector>
 
 #include "ocp_test_models.hpp"
 

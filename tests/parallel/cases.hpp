@@ -5,10 +5,6 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
-#include <sstream>
-#include <string>
-#include <vector>
-
 #include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
@@ -17,6 +13,9 @@
 #include <sens/models/shuttle_reentry.hpp>
 #include <sens/models/two_body.hpp>
 #include <sens/models/two_body_j2.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace sens_test {
 
@@ -30,7 +29,8 @@ inline std::string read_text(const std::string& path) {
 // The model header's text lives as long as the process (Dynamics keeps a string_view).
 inline const std::string& model_source(const std::string& header) {
   static std::vector<std::unique_ptr<std::string>> keep;
-  keep.push_back(std::make_unique<std::string>(read_text(std::string(SENS_TEST_SOURCE_DIR) + "/models/include/sens/models/" + header)));
+  keep.push_back(std::make_unique<std::string>(
+      read_text(std::string(SENS_TEST_SOURCE_DIR) + "/models/include/sens/models/" + header)));
   return *keep.back();
 }
 
@@ -57,14 +57,30 @@ std::shared_ptr<sens::Dynamics> make_model(const std::string& header, const char
 inline std::vector<Case> all_cases() {
   using namespace sens::models;
   std::vector<Case> c;
-  c.push_back({"two_body", make_model<TwoBody>("two_body.hpp", "sens::models::TwoBody"), seed_orbit_state(), {}, 3 * seed_orbit_period()});
-  c.push_back({"two_body_j2", make_model<TwoBodyJ2>("two_body_j2.hpp", "sens::models::TwoBodyJ2"), seed_orbit_state(), {}, 2 * seed_orbit_period()});
+  c.push_back({"two_body",
+               make_model<TwoBody>("two_body.hpp", "sens::models::TwoBody"),
+               seed_orbit_state(),
+               {},
+               3 * seed_orbit_period()});
+  c.push_back({"two_body_j2",
+               make_model<TwoBodyJ2>("two_body_j2.hpp", "sens::models::TwoBodyJ2"),
+               seed_orbit_state(),
+               {},
+               2 * seed_orbit_period()});
   // An Earth-Moon L1 Lyapunov-like start, one nondimensional period.
-  c.push_back({"cr3bp", make_model<Cr3bp>("cr3bp.hpp", "sens::models::Cr3bp"), {0.8234, 0.0, 0.0, 0.0, 0.1263, 0.0}, {}, 2.7});
-  c.push_back({"orbit_raising", make_model<OrbitRaising>("orbit_raising.hpp", "sens::models::OrbitRaising"), {1.0, 0.0, 0.0, 1.0}, {0.3}, 3.32});
+  c.push_back(
+      {"cr3bp", make_model<Cr3bp>("cr3bp.hpp", "sens::models::Cr3bp"), {0.8234, 0.0, 0.0, 0.0, 0.1263, 0.0}, {}, 2.7});
+  c.push_back({"orbit_raising",
+               make_model<OrbitRaising>("orbit_raising.hpp", "sens::models::OrbitRaising"),
+               {1.0, 0.0, 0.0, 1.0},
+               {0.3},
+               3.32});
   constexpr double deg = 3.14159265358979323846 / 180.0;
-  c.push_back({"shuttle_reentry", make_model<ShuttleReentry>("shuttle_reentry.hpp", "sens::models::ShuttleReentry"),
-               {260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg}, {17.0 * deg, -40.0 * deg}, 300.0});
+  c.push_back({"shuttle_reentry",
+               make_model<ShuttleReentry>("shuttle_reentry.hpp", "sens::models::ShuttleReentry"),
+               {260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg},
+               {17.0 * deg, -40.0 * deg},
+               300.0});
   return c;
 }
 

@@ -2,6 +2,10 @@
 // without a device, and on a device: agreement with dual / hyper-dual / variational to rounding
 // on every model, sub-trajectory boundaries, 100 revolutions of the seed orbit, and a CPU/GPU diff
 // of the per-step maps on random states.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <random>
 #include <sens/backends/cuda.hpp>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/hyperdual.hpp>
@@ -9,21 +13,16 @@
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
 
-#include <gtest/gtest.h>
-
-#include <cstdlib>
-#include <random>
-
 #include "cases.hpp"
 
 namespace {
 
 using namespace sens_test;
 
-#define SENS_REQUIRE_DEVICE()                                                              \
-  do {                                                                                     \
-    std::string why;                                                                       \
-    if (!sens::backends::cuda::device_available(&why)) GTEST_SKIP() << "no GPU: " << why;  \
+#define SENS_REQUIRE_DEVICE()                                                             \
+  do {                                                                                    \
+    std::string why;                                                                      \
+    if (!sens::backends::cuda::device_available(&why)) GTEST_SKIP() << "no GPU: " << why; \
   } while (0)
 
 // Every model at order 1 and two_body at order 2 (the order-2 compiles take most of the time; set
@@ -41,7 +40,8 @@ TEST(CudaNvrtc, CompilesTheKernelsOfEveryModelForSm90WithoutADevice) {
         ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
       }
       EXPECT_GT(size, 0) << c.name;
-      std::cout << "[ nvrtc ] " << c.name << " order " << order << ": cubin " << size << " bytes; ptxas: " << log << "\n";
+      std::cout << "[ nvrtc ] " << c.name << " order " << order << ": cubin " << size << " bytes; ptxas: " << log
+                << "\n";
     }
   }
 }
@@ -109,7 +109,8 @@ TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
       auto p = problem_for(c, order);
-      const auto ref = sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+      const auto ref =
+          sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
       const auto rv = sens::propagate(*c.dynamics, var, p);
       p.options = {{"nsub", "32"}, {"block", "64"}};
       const auto rc = sens::propagate(*c.dynamics, cuda, p);
@@ -128,16 +129,17 @@ TEST(Cuda, SubTrajectoryBoundaries) {
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order);
-    const auto ref = sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto ref =
+        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
     const long s = ref.steps;
     for (const long nsub : {16L, 48L, (s / 16) * 16, (s / 16 + 1) * 16, 1L << 20}) {
       for (const std::string block : {"32", "256"}) {
         for (const std::string streams : {"1", "3"}) {
           for (const std::string reduce : {"chunked", "sequential", "tree"}) {
-          p.options = {{"nsub", std::to_string(nsub)}, {"block", block}, {"streams", streams}, {"reduce", reduce}};
-          expect_same(sens::propagate(*c.dynamics, cuda, p), ref, 1e-11,
-                      "order " + std::to_string(order) + " nsub " + std::to_string(nsub) + " block " + block + " streams " + streams +
-                          " reduce " + reduce);
+            p.options = {{"nsub", std::to_string(nsub)}, {"block", block}, {"streams", streams}, {"reduce", reduce}};
+            expect_same(sens::propagate(*c.dynamics, cuda, p), ref, 1e-11,
+                        "order " + std::to_string(order) + " nsub " + std::to_string(nsub) + " block " + block +
+                            " streams " + streams + " reduce " + reduce);
           }
         }
       }
@@ -145,14 +147,16 @@ TEST(Cuda, SubTrajectoryBoundaries) {
     // Short sub-trajectories near the end (tail_nsub), off, one chunk, and longer than nsub.
     for (const std::string tail : {"0", "16", "64", "4096"}) {
       p.options = {{"nsub", "2048"}, {"tail_nsub", tail}};
-      expect_same(sens::propagate(*c.dynamics, cuda, p), ref, 1e-11, "order " + std::to_string(order) + " tail_nsub " + tail);
+      expect_same(sens::propagate(*c.dynamics, cuda, p), ref, 1e-11,
+                  "order " + std::to_string(order) + " tail_nsub " + tail);
     }
     p.options = {{"tail_nsub", "17"}};
     EXPECT_THROW((void)sens::propagate(*c.dynamics, cuda, p), sens::Error);
     p.tf = 1.0;  // a single step
     p.integrator.initial_step = 1.0;
     p.options = {};
-    const auto one = sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto one =
+        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
     ASSERT_EQ(one.steps, 1);
     expect_same(sens::propagate(*c.dynamics, cuda, p), one, 1e-14, "single step");
   }
@@ -167,16 +171,18 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
     p.tf = 100 * seed_orbit_period();
-    const auto ref = sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto ref =
+        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
     const auto rc = sens::propagate(*c.dynamics, cuda, p);
     const double dm = rel_diff(rc.stm, ref.stm), dt = order == 2 ? rel_diff(rc.stt, ref.stt) : 0.0;
     p.options = {{"reduce", "tree"}};
     const auto rt = sens::propagate(*c.dynamics, cuda, p);
     p.options = {{"reduce", "sequential"}};
     const auto rs = sens::propagate(*c.dynamics, cuda, p);
-    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm " << dm << " stt " << dt << "; sequential: stm "
-              << rel_diff(rs.stm, ref.stm) << " stt " << (order == 2 ? rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm "
-              << rel_diff(rt.stm, ref.stm) << " stt " << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
+    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm " << dm << " stt " << dt
+              << "; sequential: stm " << rel_diff(rs.stm, ref.stm) << " stt "
+              << (order == 2 ? rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm " << rel_diff(rt.stm, ref.stm)
+              << " stt " << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
     for (const auto& d : rc.diagnostics) std::cout << "[ diag ] " << d << "\n";
     // The target is 1e-12; `dual` itself is 4.7e-12 from a quad-precision product on this mesh
     // (docs/gpu.md, "Accuracy"), so the agreement is bounded by the two methods' own rounding.
@@ -218,16 +224,19 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
       std::vector<double> cpu(gpu.size()), xn_cpu(static_cast<std::size_t>(count) * n);
       for (long j = 0; j < count; ++j)
         sens::dispatch_width(w, [&](auto W) {
-          sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, rec[j * (n + 2)], rec[j * (n + 2) + 1], &rec[j * (n + 2) + 2],
-                                                           c.u.data(), &cpu[j * ms], &xn_cpu[j * n]);
+          sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, rec[j * (n + 2)], rec[j * (n + 2) + 1],
+                                                           &rec[j * (n + 2) + 2], c.u.data(), &cpu[j * ms],
+                                                           &xn_cpu[j * n]);
         });
       double worst = 0;
       for (long j = 0; j < count; ++j) {
-        const std::vector<double> a(gpu.begin() + j * ms, gpu.begin() + (j + 1) * ms), b(cpu.begin() + j * ms, cpu.begin() + (j + 1) * ms);
+        const std::vector<double> a(gpu.begin() + j * ms, gpu.begin() + (j + 1) * ms),
+            b(cpu.begin() + j * ms, cpu.begin() + (j + 1) * ms);
         worst = std::max(worst, rel_diff(a, b));
       }
       const double xdiff = rel_diff(xn_gpu, xn_cpu);
-      std::cout << "[ cpu/gpu ] " << c.name << " order " << order << ": max rel diff of per-step maps " << worst << ", of x_next " << xdiff << "\n";
+      std::cout << "[ cpu/gpu ] " << c.name << " order " << order << ": max rel diff of per-step maps " << worst
+                << ", of x_next " << xdiff << "\n";
       EXPECT_LE(worst, 1e-13) << c.name << " order " << order;
       if (c.name == "two_body" || c.name == "two_body_j2" || c.name == "cr3bp") {
         EXPECT_EQ(xdiff, 0.0) << c.name << ": + - * / sqrt only, so the GPU step must equal the CPU step bit for bit";

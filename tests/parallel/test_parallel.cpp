@@ -1,6 +1,12 @@
 // The `parallel` backend and the shared per-step maths (stepwise.hpp): agreement with the
 // variational, dual and hyper-dual backends to rounding on every model, sub-trajectory
 // boundaries, the tree product, and the value parts of the re-taken steps.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <random>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/hyperdual.hpp>
 #include <sens/backends/parallel.hpp>
@@ -9,13 +15,6 @@
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/sensitivity/compose.hpp>
-
-#include <gtest/gtest.h>
-
-#include <algorithm>
-#include <cmath>
-#include <iostream>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -26,7 +25,9 @@ namespace {
 
 using namespace sens_test;
 
-sens::Result run(const sens::SensitivityBackend& b, const Case& c, const sens::Problem& p) { return sens::propagate(*c.dynamics, b, p); }
+sens::Result run(const sens::SensitivityBackend& b, const Case& c, const sens::Problem& p) {
+  return sens::propagate(*c.dynamics, b, p);
+}
 
 void expect_same(const sens::Result& a, const sens::Result& ref, double tol, const std::string& what) {
   EXPECT_EQ(a.steps, ref.steps) << what;
@@ -76,8 +77,9 @@ TEST(Parallel, SubTrajectoryBoundaries) {
   auto p = problem_for(c, 1);
   const auto ref = run(dual, c, p);
   ASSERT_GT(ref.steps, 100);
-  for (const std::string& nsub : std::vector<std::string>{"1", "2", "7", "64", std::to_string(ref.steps - 1), std::to_string(ref.steps),
-                                 std::to_string(ref.steps + 1), "100000000"}) {
+  for (const std::string& nsub :
+       std::vector<std::string>{"1", "2", "7", "64", std::to_string(ref.steps - 1), std::to_string(ref.steps),
+                                std::to_string(ref.steps + 1), "100000000"}) {
     for (const std::string threads : {"2", "5"}) {
       for (const std::string chunk : {"1", "16", "5"}) {  // 5: chunks that do not divide the sub-trajectories
         p.options = {{"nsub", nsub}, {"threads", threads}, {"chunk", chunk}};
@@ -113,9 +115,10 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
     p.options = {{"threads", "3"}, {"reduce", "tree"}};
     const auto rt = run(par, c, p);
     auto stt_diff = [&](const sens::Result& a) { return order == 2 ? rel_diff(a.stt, ref.stt) : 0.0; };
-    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm " << rel_diff(rp.stm, ref.stm) << " stt "
-              << stt_diff(rp) << "; sequential: stm " << rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm "
-              << rel_diff(rt.stm, ref.stm) << " stt " << stt_diff(rt) << "\n";
+    std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm "
+              << rel_diff(rp.stm, ref.stm) << " stt " << stt_diff(rp) << "; sequential: stm "
+              << rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm " << rel_diff(rt.stm, ref.stm)
+              << " stt " << stt_diff(rt) << "\n";
     expect_same(rs, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, sequential, order " + std::to_string(order));
     // The target is 1e-12. Against a quad-precision product of the same discrete map
     // (bench/fold_accuracy.cpp) `dual` itself is 4.7e-12 off, the 16-step chunks 1.9e-12 and the
@@ -186,7 +189,8 @@ TEST(Parallel, BackwardsAndFromANonzeroStartTime) {
   sens::backends::ParallelBackend par;
   sens::backends::DualBackend dual;
   const Case c = all_cases()[0];
-  for (const auto& [t0, tf] : std::vector<std::pair<double, double>>{{0.0, -12 * c.tof}, {5000.0, 5000.0 + 12 * c.tof}, {1e4, 1e4 - 12 * c.tof}}) {
+  for (const auto& [t0, tf] : std::vector<std::pair<double, double>>{
+           {0.0, -12 * c.tof}, {5000.0, 5000.0 + 12 * c.tof}, {1e4, 1e4 - 12 * c.tof}}) {
     auto p = problem_for(c, 1);
     p.t0 = t0;
     p.tf = tf;
@@ -208,7 +212,7 @@ struct ThrowsPastFive {
   static constexpr sens::StateLayout layout = sens::StateLayout::generic;
   template <class T>
   static void rhs(double t, const T* x, const T* /*u*/, const double* /*p*/, T* dxdt) {
-    if ((InDouble || !std::is_same_v<T, double>) && t > 5.0) throw std::runtime_error("rhs refuses t > 5");
+    if ((InDouble || !std::is_same_v<T, double>)&&t > 5.0) throw std::runtime_error("rhs refuses t > 5");
     dxdt[0] = x[1];
     dxdt[1] = -x[0];
   }
@@ -229,7 +233,8 @@ TEST(Parallel, AFailingRightHandSideEndsThePropagationWithItsError) {
     for (const char* reduce : {"chunked", "sequential", "tree"}) {
       for (const char* nsub : {"1", "16", "128"}) {
         p.options = {{"threads", "3"}, {"reduce", reduce}, {"nsub", nsub}};
-        for (const sens::Dynamics* d : {static_cast<const sens::Dynamics*>(&in_workers), static_cast<const sens::Dynamics*>(&in_integration)}) {
+        for (const sens::Dynamics* d :
+             {static_cast<const sens::Dynamics*>(&in_workers), static_cast<const sens::Dynamics*>(&in_integration)}) {
           try {
             (void)sens::propagate(*d, par, p);
             ADD_FAILURE() << "no error, order " << order << " reduce " << reduce << " nsub " << nsub;
@@ -281,8 +286,8 @@ TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
       long mismatches = 0;
       for (long j = 0; j < m.rec.size(); ++j) {
         sens::dispatch_width(w, [&](auto W) {
-          sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n,
-                                                           c.u.data(), map.data(), xn.data());
+          sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, m.rec.t[j], m.rec.h[j],
+                                                           m.rec.x.data() + j * n, c.u.data(), map.data(), xn.data());
         });
         const double* next = j + 1 < m.rec.size() ? m.rec.x.data() + (j + 1) * n : m.xf.data();
         for (int i = 0; i < n; ++i) mismatches += xn[i] != next[i];
@@ -302,7 +307,8 @@ TEST(Stepwise, TreeProductEqualsSequentialProduct) {
     const int ms = sens::stepwise::map_size(n, order);
     std::vector<double> buf(ms);
     for (long j = 0; j < m.rec.size(); ++j) {
-      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr, buf.data());
+      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr,
+                                      buf.data());
       flat.insert(flat.end(), buf.begin(), buf.end());
       sens::SensitivityMap sm = sens::SensitivityMap::identity(n, order);
       for (int q = 0; q < n * n; ++q) sm.phi[q] += buf[q];  // phi = I + D
@@ -420,10 +426,12 @@ TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
     const int ms = sens::stepwise::map_size(n, order);
     std::vector<double> flat(static_cast<std::size_t>(steps) * ms);
     for (long j = 0; j < steps; ++j)
-      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr, flat.data() + j * ms);
+      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr,
+                                      flat.data() + j * ms);
     std::vector<double> acc(ms, 0.0), part(ms), tmp(ms), next(ms);
     for (long first = 0; first < steps; first += 16) {
-      sens::stepwise::fold_range(n, order, flat.data() + first * ms, std::min(16L, steps - first), part.data(), tmp.data());
+      sens::stepwise::fold_range(n, order, flat.data() + first * ms, std::min(16L, steps - first), part.data(),
+                                 tmp.data());
       sens::stepwise::compose_map(n, order, part.data(), acc.data(), next.data());
       acc.swap(next);
     }

@@ -7,14 +7,13 @@
 #include <cmath>
 #include <map>
 #include <numbers>
-#include <string>
-#include <vector>
-
 #include <sens/backends/variational.hpp>
 #include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <string>
+#include <vector>
 
 namespace sens_test {
 

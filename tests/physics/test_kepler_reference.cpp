@@ -11,9 +11,8 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
-#include <vector>
-
 #include <sens/scalar/hyper_dual.hpp>
+#include <vector>
 
 #include "physics_support.hpp"
 
@@ -25,7 +24,9 @@ using HD6 = sens::HyperDual<6>;
 inline double val(double x) { return x; }
 inline double val(long double x) { return static_cast<double>(x); }
 template <int N>
-inline double val(const sens::HyperDual<N>& x) { return x.v; }
+inline double val(const sens::HyperDual<N>& x) {
+  return x.v;
+}
 
 // Keplerian (elliptic) motion over a time dt from the Cartesian state x0, for any scalar T.
 //
@@ -161,8 +162,8 @@ TEST(KeplerReference, DerivativesMatchLongDoubleCentralDifferences) {
       }
     }
     const double e1 = rel_diff(ref.stm, stm_fd), e2 = rel_diff(ref.stt, stt_fd);
-    std::printf("[kepler] %4.1f revs: hyper-dual vs long-double central differences: stm %.2e, stt %.2e\n",
-                revs, e1, e2);
+    std::printf("[kepler] %4.1f revs: hyper-dual vs long-double central differences: stm %.2e, stt %.2e\n", revs, e1,
+                e2);
     EXPECT_LT(e1, 1e-12) << revs << " revolutions";
     EXPECT_LT(e2, 1e-5) << revs << " revolutions";  // the O(h^2) stencil's truncation error
   }
@@ -211,9 +212,10 @@ TEST_P(VariationalVsKepler, StateStmAndSttAgree) {
   ASSERT_EQ(r.stm.size(), 36u);
   ASSERT_EQ(r.stt.size(), 216u);
   const double exf = rel_diff(r.xf, ref.xf), estm = rel_diff(r.stm, ref.stm), estt = rel_diff(r.stt, ref.stt);
-  std::printf("[kepler] %3d revs (%ld steps): variational vs analytic: xf %.2e  stm %.2e  stt %.2e"
-              "  (max|stm| %.3g, max|stt| %.3g)\n",
-              acc.revs, r.steps, exf, estm, estt, max_abs(ref.stm), max_abs(ref.stt));
+  std::printf(
+      "[kepler] %3d revs (%ld steps): variational vs analytic: xf %.2e  stm %.2e  stt %.2e"
+      "  (max|stm| %.3g, max|stt| %.3g)\n",
+      acc.revs, r.steps, exf, estm, estt, max_abs(ref.stm), max_abs(ref.stt));
   EXPECT_LT(exf, acc.xf);
   EXPECT_LT(estm, acc.stm);
   EXPECT_LT(estt, acc.stt);

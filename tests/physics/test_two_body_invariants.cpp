@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-
 #include <array>
 #include <cmath>
 #include <cstdio>

@@ -1,9 +1,7 @@
-#include <sens/backends/complex_step.hpp>
-
 #include <complex>
-#include <vector>
-
 #include <sens/backend_support.hpp>
+#include <sens/backends/complex_step.hpp>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace backends {

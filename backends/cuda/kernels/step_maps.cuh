@@ -27,7 +27,8 @@
 #endif
 
 static_assert(SensModel::state_dim == SENS_CUDA_N, "model state dimension differs from the host's");
-static_assert(SensModel::state_dim + SensModel::control_dim == SENS_CUDA_W, "model control dimension differs from the host's");
+static_assert(SensModel::state_dim + SensModel::control_dim == SENS_CUDA_W,
+              "model control dimension differs from the host's");
 static_assert(SensModel::param_count <= SENS_CUDA_MAX_PARAMS, "too many model parameters for the cuda backend");
 
 struct SensDeviceRhs {
@@ -58,9 +59,11 @@ extern "C" __global__ void sens_step_maps(const SensStepArgs a) {
   double* out = a.maps + j * sens_map_size;
   double* xn = a.x_next != nullptr ? a.x_next + j * SENS_CUDA_N : nullptr;
 #if SENS_CUDA_ORDER == 2
-  sens::stepwise::step_map2<SENS_CUDA_N, SENS_CUDA_W>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2, a.u, out, xn);
+  sens::stepwise::step_map2<SENS_CUDA_N, SENS_CUDA_W>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2, a.u, out,
+                                                      xn);
 #else
-  sens::stepwise::step_map1<SENS_CUDA_N, SENS_CUDA_W>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2, a.u, out, xn);
+  sens::stepwise::step_map1<SENS_CUDA_N, SENS_CUDA_W>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2, a.u, out,
+                                                      xn);
 #endif
 }
 
@@ -85,7 +88,8 @@ extern "C" __global__ void sens_reduce(const long long count, double* in, double
 
 // Maps staged in shared memory per batch of a fold: one coalesced load per batch instead of a
 // global-memory latency per map; sized to stay within the 48 KB of static shared memory.
-constexpr int sens_fold_fixed = 2 * sens_map_size + (SENS_CUDA_ORDER == 2 ? SENS_CUDA_W * SENS_CUDA_W * SENS_CUDA_W : 0);
+constexpr int sens_fold_fixed =
+    2 * sens_map_size + (SENS_CUDA_ORDER == 2 ? SENS_CUDA_W * SENS_CUDA_W * SENS_CUDA_W : 0);
 constexpr int sens_fold_room = (6000 - sens_fold_fixed) / sens_map_size;
 constexpr int sens_fold_batch = sens_fold_room < 1 ? 1 : (sens_fold_room > 16 ? 16 : sens_fold_room);
 

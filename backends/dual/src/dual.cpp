@@ -1,8 +1,6 @@
-#include <sens/backends/dual.hpp>
-
-#include <vector>
-
 #include <sens/backend_support.hpp>
+#include <sens/backends/dual.hpp>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace backends {

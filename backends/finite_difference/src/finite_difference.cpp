@@ -1,13 +1,11 @@
-#include <sens/backends/finite_difference.hpp>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <limits>
+#include <sens/backend_support.hpp>
+#include <sens/backends/finite_difference.hpp>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
-
-#include <sens/backend_support.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace backends {
@@ -25,9 +23,12 @@ struct Stencil {
 
 Stencil stencil_of(int points) {
   switch (points) {
-    case 3: return {1, {-1, 0, 1}, 2, {1, -2, 1}, 1};
-    case 5: return {2, {1, -8, 0, 8, -1}, 12, {-1, 16, -30, 16, -1}, 12};
-    default: return {3, {-1, 9, -45, 0, 45, -9, 1}, 60, {2, -27, 270, -490, 270, -27, 2}, 180};
+    case 3:
+      return {1, {-1, 0, 1}, 2, {1, -2, 1}, 1};
+    case 5:
+      return {2, {1, -8, 0, 8, -1}, 12, {-1, 16, -30, 16, -1}, 12};
+    default:
+      return {3, {-1, 9, -45, 0, 45, -9, 1}, 60, {2, -27, 270, -490, 270, -27, 2}, 180};
   }
 }
 
@@ -44,8 +45,8 @@ class Propagator {
     std::vector<double> x(m_p.x0);
     const double* u = m_p.u.data();
     auto f = [this, u](double t, const double* xs, double* dx) { m_d.rhs(t, xs, u, dx); };
-    const auto stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, x.data(), m_p.integrator, m_ws,
-                                      MeshRecorder{&m_t, &m_h});
+    const auto stats =
+        rk87_integrate(f, n, n, m_p.t0, m_p.tf, x.data(), m_p.integrator, m_ws, MeshRecorder{&m_t, &m_h});
     require_success("finite-difference", stats, m_p);
     add_stats(m_r, stats);
     if (m_p.record_mesh) {
@@ -93,7 +94,8 @@ std::string_view FiniteDifferenceBackend::description() const {
 
 std::vector<OptionSpec> FiniteDifferenceBackend::options() const {
   return {{"stencil", "5", "3, 5 or 7 points (the paper's CD3, CD5, CD7)"},
-          {"step", "auto", "relative step h_j = step * max(|z_j|, 1); auto: eps^(1/p) (first) and eps^(1/(p+1)) (second derivatives)"},
+          {"step", "auto",
+           "relative step h_j = step * max(|z_j|, 1); auto: eps^(1/p) (first) and eps^(1/(p+1)) (second derivatives)"},
           {"mesh", "frozen", "frozen: perturbed runs replay the nominal mesh; adaptive: they re-run the step control"}};
 }
 
@@ -101,7 +103,9 @@ Result FiniteDifferenceBackend::propagate(const Dynamics& d, const Problem& p) c
   const OptionValues opts(name(), options(), p.options);
   const int points = static_cast<int>(opts.integer("stencil", 3, 7));
   if (points != 3 && points != 5 && points != 7) {
-    throw Error(ErrorKind::invalid_input, fmt::format("backend 'finite-difference': option stencil must be 3, 5 or 7, but '{}' was given", points));
+    throw Error(
+        ErrorKind::invalid_input,
+        fmt::format("backend 'finite-difference': option stencil must be 3, 5 or 7, but '{}' was given", points));
   }
   const bool frozen = opts.choice("mesh", {"frozen", "adaptive"}) == "frozen";
   const bool auto_step = opts.str("step") == "auto";

@@ -1,8 +1,6 @@
-#include <sens/backends/hyperdual.hpp>
-
-#include <vector>
-
 #include <sens/backend_support.hpp>
+#include <sens/backends/hyperdual.hpp>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace backends {
@@ -12,8 +10,9 @@ std::string_view HyperDualBackend::description() const {
 }
 
 std::vector<OptionSpec> HyperDualBackend::options() const {
-  return {{"mode", "vector", "vector: one propagation in HyperDual<n+m> gives the whole tensor; "
-                             "pairs: the paper's four-part hyper-dual number, one propagation per (j,k), j <= k"}};
+  return {{"mode", "vector",
+           "vector: one propagation in HyperDual<n+m> gives the whole tensor; "
+           "pairs: the paper's four-part hyper-dual number, one propagation per (j,k), j <= k"}};
 }
 
 namespace {

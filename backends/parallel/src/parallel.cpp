@@ -1,4 +1,4 @@
-#include <sens/backends/parallel.hpp>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cassert>
@@ -9,18 +9,16 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <sens/backend_support.hpp>
+#include <sens/backends/parallel.hpp>
+#include <sens/backends/stepwise_host.hpp>
+#include <sens/error.hpp>
+#include <sens/integrator/rk87.hpp>
 #include <string>
 #include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
-
-#include <fmt/format.h>
-
-#include <sens/backend_support.hpp>
-#include <sens/backends/stepwise_host.hpp>
-#include <sens/error.hpp>
-#include <sens/integrator/rk87.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace backends {
@@ -43,9 +41,10 @@ class ThreadPool {
     } catch (const std::system_error& e) {
       const std::size_t started = m_threads.size();
       stop();
-      throw Error(ErrorKind::unsupported, fmt::format("backend 'parallel': could not start worker thread {} of {} ({}); option threads "
-                                                      "asks for fewer",
-                                                      started + 1, workers, e.what()));
+      throw Error(ErrorKind::unsupported,
+                  fmt::format("backend 'parallel': could not start worker thread {} of {} ({}); option threads "
+                              "asks for fewer",
+                              started + 1, workers, e.what()));
     }
   }
   ~ThreadPool() { stop(); }
@@ -122,8 +121,16 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
   // chunk = 0: every per-step map goes to the serial fold (reduce=sequential); chunk >= 1: the
   // worker folds each chunk of `chunk` steps of its sub-trajectory first (reduce=chunked).
   Pipeline(ThreadPool& pool, const Dynamics& d, const double* u, int order, bool sequential, int chunk)
-      : m_pool(pool), m_d(d), m_u(u), m_order(order), m_n(d.state_dim()), m_w(d.state_dim() + d.control_dim()),
-        m_ms(stepwise::map_size(m_w, order)), m_sequential(sequential), m_chunk(chunk), m_acc(static_cast<std::size_t>(m_ms), 0.0),
+      : m_pool(pool),
+        m_d(d),
+        m_u(u),
+        m_order(order),
+        m_n(d.state_dim()),
+        m_w(d.state_dim() + d.control_dim()),
+        m_ms(stepwise::map_size(m_w, order)),
+        m_sequential(sequential),
+        m_chunk(chunk),
+        m_acc(static_cast<std::size_t>(m_ms), 0.0),
         m_fold_tmp(static_cast<std::size_t>(m_ms)) {
     assert(m_w == W);  // compose_map_fixed<W>: the pipeline is made by with_width(w)
   }
@@ -143,7 +150,8 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
   std::vector<double> finish() {
     std::unique_lock<std::mutex> lock(m_mutex);
     // After a failed task the fold never reaches the end: m_cancel ends the wait.
-    m_done.wait(lock, [this] { return m_outstanding == 0 && (m_cancel || !m_sequential || m_next_fold == m_submitted); });
+    m_done.wait(lock,
+                [this] { return m_outstanding == 0 && (m_cancel || !m_sequential || m_next_fold == m_submitted); });
     if (m_error) std::rethrow_exception(m_error);
     if (m_sequential) return m_acc;
     // The last (incomplete) group, then all groups in time order.
@@ -284,8 +292,8 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
   int m_order, m_n, m_w, m_ms;
   bool m_sequential;
   int m_chunk;
-  std::vector<double> m_acc, m_fold_tmp;             // sequential mode: running product (D form)
-  std::map<long, std::vector<double>> m_pending;     // sequential mode: step maps waiting for their turn
+  std::vector<double> m_acc, m_fold_tmp;          // sequential mode: running product (D form)
+  std::map<long, std::vector<double>> m_pending;  // sequential mode: step maps waiting for their turn
   long m_next_fold = 0;
   bool m_folding = false;
   std::mutex m_mutex;
@@ -308,22 +316,28 @@ struct StateRhs {
 }  // namespace
 
 std::string_view ParallelBackend::description() const {
-  return "the seed's per-step algorithm on CPU threads: state on one thread, per-step STM/STT maps and their chain-rule "
+  return "the seed's per-step algorithm on CPU threads: state on one thread, per-step STM/STT maps and their "
+         "chain-rule "
          "reduction on the others";
 }
 
 std::vector<OptionSpec> ParallelBackend::options() const {
-  return {{"nsub", "128", "steps per sub-trajectory handed to a worker (>= 1)"},
-          {"reduce", "chunked",
-           "chunked: each worker folds every chunk of `chunk` steps of its sub-trajectory in time order, then the chunk maps are "
-           "folded in time order by one worker at a time (as accurate as sequential, docs/gpu.md); sequential: every per-step map "
-           "folded in time order by one worker at a time (the fold is serial); tree: balanced trees within and across "
-           "sub-trajectories (parallel, ~1e-8 after 100 revolutions)"},
-          {"chunk", "16", "steps per chunk of reduce=chunked (>= 1); chunks start at each sub-trajectory's first step"},
-          {"tail_nsub", "16",
-           "steps per sub-trajectory once the rest of the trajectory (estimated from the mean step so far) would fit in one "
-           "sub-trajectory per worker (0: off), so that the work left when the state integration ends is one short hand-off"},
-          {"threads", "0", "threads in all, the integrating one included (0: the hardware threads; >= 2 uses workers)"}};
+  return {
+      {"nsub", "128", "steps per sub-trajectory handed to a worker (>= 1)"},
+      {"reduce", "chunked",
+       "chunked: each worker folds every chunk of `chunk` steps of its sub-trajectory in time order, then the chunk "
+       "maps are "
+       "folded in time order by one worker at a time (as accurate as sequential, docs/gpu.md); sequential: every "
+       "per-step map "
+       "folded in time order by one worker at a time (the fold is serial); tree: balanced trees within and across "
+       "sub-trajectories (parallel, ~1e-8 after 100 revolutions)"},
+      {"chunk", "16", "steps per chunk of reduce=chunked (>= 1); chunks start at each sub-trajectory's first step"},
+      {"tail_nsub", "16",
+       "steps per sub-trajectory once the rest of the trajectory (estimated from the mean step so far) would fit in "
+       "one "
+       "sub-trajectory per worker (0: off), so that the work left when the state integration ends is one short "
+       "hand-off"},
+      {"threads", "0", "threads in all, the integrating one included (0: the hardware threads; >= 2 uses workers)"}};
 }
 
 Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
@@ -337,7 +351,8 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   const bool sequential = reduce != "tree";
   const int chunk = reduce == "chunked" ? static_cast<int>(opts.integer("chunk", 1, 1L << 20)) : 0;
   if (p.order != 1 && p.order != 2)
-    throw Error(ErrorKind::unsupported, fmt::format("backend 'parallel' computes orders 1 and 2, but order {} was requested", p.order));
+    throw Error(ErrorKind::unsupported,
+                fmt::format("backend 'parallel' computes orders 1 and 2, but order {} was requested", p.order));
 
   Result r = make_result(d, p);
   const int n = r.n, m = r.m, w = n + m;
@@ -374,8 +389,9 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
       // Near the end hand off every tail_nsub steps (the cuda backend's tail_nsub): with the
       // default nsub and tail_nsub, multiples of 16, the chunks stay those of the cuda backend.
       ++recorded;
-      const bool tail = tail_nsub > 0 && tail_nsub < nsub &&
-                        stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, recorded, static_cast<double>(nsub) * workers);
+      const bool tail =
+          tail_nsub > 0 && tail_nsub < nsub &&
+          stepwise::fewer_steps_left_than(p.t0, p.tf, tj + hj, recorded, static_cast<double>(nsub) * workers);
       const long limit = tail ? tail_nsub : nsub;
       if (rec.size() >= limit && rec.size() % limit == 0) {
         pipe->submit(std::move(rec));
@@ -393,7 +409,8 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   add_stats(r, stats);
   r.rhs_evaluations += 13 * stats.steps;  // the per-step re-takes, in the derivative scalar
   stepwise::extract_result(n, m, p.order, map.data(), r);
-  r.diagnostics.push_back(fmt::format("parallel: {} threads ({} workers), nsub {}, tail_nsub {}, reduce {}{}", workers + 1, workers, nsub, tail_nsub, reduce,
+  r.diagnostics.push_back(fmt::format("parallel: {} threads ({} workers), nsub {}, tail_nsub {}, reduce {}{}",
+                                      workers + 1, workers, nsub, tail_nsub, reduce,
                                       chunk > 0 ? fmt::format(", chunk {}", chunk) : std::string()));
   return r;
 }

@@ -1,10 +1,8 @@
-#include <sens/backends/variational.hpp>
-
-#include <vector>
-
 #include <sens/backend_support.hpp>
+#include <sens/backends/variational.hpp>
 #include <sens/error.hpp>
 #include <sens/integrator/rk87.hpp>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace backends {
@@ -159,7 +157,8 @@ Result VariationalBackend::propagate(const Dynamics& d, const Problem& p) const 
         stats = run(rhs, L, p, y, r);
       } else if (L.order == 1) {
         std::vector<Dual<W>> z(L.n);
-        stats = run_directional(d, L, p, [](double v, int j) { return Dual<W>::variable(v, j); }, z, r);
+        stats = run_directional(
+            d, L, p, [](double v, int j) { return Dual<W>::variable(v, j); }, z, r);
         for (int i = 0; i < L.n; ++i) {
           y[i] = z[i].v;
           for (int j = 0; j < W; ++j) y[L.phi() + i * W + j] = z[i].d[j];
@@ -167,7 +166,8 @@ Result VariationalBackend::propagate(const Dynamics& d, const Problem& p) const 
       } else {
         constexpr int T = tri(W);
         std::vector<HyperDual<W>> z(L.n);
-        stats = run_directional(d, L, p, [](double v, int j) { return HyperDual<W>::variable(v, j); }, z, r);
+        stats = run_directional(
+            d, L, p, [](double v, int j) { return HyperDual<W>::variable(v, j); }, z, r);
         for (int i = 0; i < L.n; ++i) {
           y[i] = z[i].v;
           for (int j = 0; j < W; ++j) y[L.phi() + i * W + j] = z[i].g[j];
@@ -192,8 +192,7 @@ Result VariationalBackend::propagate(const Dynamics& d, const Problem& p) const 
     r.stt.resize(static_cast<std::size_t>(L.n) * L.n * L.n);
     for (int i = 0; i < L.n; ++i)
       for (int j = 0; j < L.n; ++j)
-        for (int k = 0; k < L.n; ++k)
-          r.stt[(i * L.n + j) * L.n + k] = y[L.psi() + i * T + sym_index(j, k, L.w)];
+        for (int k = 0; k < L.n; ++k) r.stt[(i * L.n + j) * L.n + k] = y[L.psi() + i * T + sym_index(j, k, L.w)];
   }
   return r;
 }

@@ -2,13 +2,12 @@
 #pragma once
 
 #include <map>
-#include <string>
-#include <string_view>
-#include <vector>
-
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/problem.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 

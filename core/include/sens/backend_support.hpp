@@ -2,14 +2,13 @@
 // Backends only; models never include this.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <sens/dynamics.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
 #include <sens/integrator/rk87.hpp>
 #include <sens/problem.hpp>
+#include <string>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 

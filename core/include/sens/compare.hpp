@@ -1,9 +1,8 @@
 // sens: comparing results (the metric of `sens validate`).
 #pragma once
 
-#include <vector>
-
 #include <sens/config.hpp>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 

@@ -7,14 +7,13 @@
 #pragma once
 
 #include <complex>
+#include <sens/config.hpp>
+#include <sens/model.hpp>
+#include <sens/scalar_family.hpp>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <sens/config.hpp>
-#include <sens/model.hpp>
-#include <sens/scalar_family.hpp>
 
 SENS_BEGIN_NAMESPACE
 

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <array>
-
 #include <sens/config.hpp>
 
 SENS_BEGIN_NAMESPACE

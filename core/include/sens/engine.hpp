@@ -1,12 +1,11 @@
 // sens: the engine's entry point: validate, propagate, time.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <sens/backend.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/problem.hpp>
+#include <string>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 
@@ -16,8 +15,7 @@ void validate(const Dynamics& dynamics, const SensitivityBackend& backend, const
 
 // validate(), then backend.propagate(), with Result::seconds set to the wall time of the
 // propagation alone.
-[[nodiscard]] Result propagate(const Dynamics& dynamics, const SensitivityBackend& backend,
-                               const Problem& problem);
+[[nodiscard]] Result propagate(const Dynamics& dynamics, const SensitivityBackend& backend, const Problem& problem);
 
 // Integration failures as words, e.g. "step-size underflow at t = 1.2345 s".
 [[nodiscard]] std::string describe_failure(const IntegrationStats& stats, double t0, double tf);

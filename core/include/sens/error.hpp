@@ -7,20 +7,19 @@
 // caught as an Error by the host.
 #pragma once
 
+#include <sens/config.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <sens/config.hpp>
 
 SENS_BEGIN_NAMESPACE
 
 enum class ErrorKind {
-  invalid_input,   // a value outside its accepted range or of the wrong shape
-  not_found,       // an unknown model, backend, parameter or option
-  plugin,          // a plugin file that cannot be loaded or is not a sens plugin of this ABI
-  unsupported,     // a valid request this backend cannot serve (order, controls, ...)
-  integration,     // the integrator stopped: step-size underflow, too many steps, non-finite values
-  device,          // no CUDA device or driver, a CUDA or NVRTC failure, out of device memory
+  invalid_input,  // a value outside its accepted range or of the wrong shape
+  not_found,      // an unknown model, backend, parameter or option
+  plugin,         // a plugin file that cannot be loaded or is not a sens plugin of this ABI
+  unsupported,    // a valid request this backend cannot serve (order, controls, ...)
+  integration,    // the integrator stopped: step-size underflow, too many steps, non-finite values
+  device,         // no CUDA device or driver, a CUDA or NVRTC failure, out of device memory
 };
 
 class Error : public std::runtime_error {

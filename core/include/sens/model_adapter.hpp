@@ -4,12 +4,11 @@
 
 #include <array>
 #include <cmath>
+#include <sens/dynamics.hpp>
+#include <sens/error.hpp>
 #include <span>
 #include <string>
 #include <string_view>
-
-#include <sens/dynamics.hpp>
-#include <sens/error.hpp>
 
 SENS_BEGIN_NAMESPACE
 
@@ -32,7 +31,7 @@ concept ModelWithOutputs = requires {
 }  // namespace detail
 
 template <class M>
-  requires detail::ModelConcept<M>
+requires detail::ModelConcept<M>
 class ModelDynamics final : public Dynamics {
   static_assert(M::state_dim >= 1, "a model needs at least one state component");
   static_assert(M::control_dim >= 0, "control_dim must not be negative");
@@ -64,9 +63,9 @@ class ModelDynamics final : public Dynamics {
     for (int i = 0; i < M::param_count; ++i) {
       if (pname == M::params[i].name) {
         if (!std::isfinite(value)) {
-          throw Error(ErrorKind::invalid_input, "parameter '" + std::string(pname) + "' of model '" +
-                                                    M::name + "' must be finite, but a value of " +
-                                                    std::to_string(value) + " was given");
+          throw Error(ErrorKind::invalid_input, "parameter '" + std::string(pname) + "' of model '" + M::name +
+                                                    "' must be finite, but a value of " + std::to_string(value) +
+                                                    " was given");
         }
         m_params[i] = value;
         return;
@@ -74,22 +73,25 @@ class ModelDynamics final : public Dynamics {
     }
     std::string accepted;
     for (int i = 0; i < M::param_count; ++i) accepted += (i ? ", " : "") + std::string(M::params[i].name);
-    throw Error(ErrorKind::not_found, "model '" + std::string(M::name) + "' has no parameter '" +
-                                          std::string(pname) + "'; its parameters are: " +
-                                          (accepted.empty() ? std::string("(none)") : accepted));
+    throw Error(ErrorKind::not_found,
+                "model '" + std::string(M::name) + "' has no parameter '" + std::string(pname) +
+                    "'; its parameters are: " + (accepted.empty() ? std::string("(none)") : accepted));
   }
   std::string_view device_source() const override { return m_source; }
   std::string_view device_type_name() const override { return m_type_name; }
 
-#define SENS_DEFINE_RHS(S)                                                        \
-  void rhs(double t, const S* x, const S* u, S* dxdt) const override {           \
-    M::template rhs<S>(t, x, u, m_params.data(), dxdt);                          \
+#define SENS_DEFINE_RHS(S)                                             \
+  void rhs(double t, const S* x, const S* u, S* dxdt) const override { \
+    M::template rhs<S>(t, x, u, m_params.data(), dxdt);                \
   }
   SENS_FOR_EACH_SCALAR(SENS_DEFINE_RHS)
 #undef SENS_DEFINE_RHS
 
   int output_dim() const override {
-    if constexpr (detail::ModelWithOutputs<M>) return M::output_dim; else return 0;
+    if constexpr (detail::ModelWithOutputs<M>)
+      return M::output_dim;
+    else
+      return 0;
   }
   std::span<const char* const> output_names() const override {
     if constexpr (detail::ModelWithOutputs<M>) {
@@ -98,13 +100,16 @@ class ModelDynamics final : public Dynamics {
       return {};
     }
   }
-#define SENS_DEFINE_OUTPUTS(S)                                                      \
-  void outputs(double t, const S* x, const S* u, S* y) const override {            \
-    if constexpr (detail::ModelWithOutputs<M>) {                                   \
-      M::template outputs<S>(t, x, u, m_params.data(), y);                         \
-    } else {                                                                       \
-      (void)t; (void)x; (void)u; (void)y;                                          \
-    }                                                                              \
+#define SENS_DEFINE_OUTPUTS(S)                                          \
+  void outputs(double t, const S* x, const S* u, S* y) const override { \
+    if constexpr (detail::ModelWithOutputs<M>) {                        \
+      M::template outputs<S>(t, x, u, m_params.data(), y);              \
+    } else {                                                            \
+      (void)t;                                                          \
+      (void)x;                                                          \
+      (void)u;                                                          \
+      (void)y;                                                          \
+    }                                                                   \
   }
   SENS_FOR_EACH_SCALAR(SENS_DEFINE_OUTPUTS)
 #undef SENS_DEFINE_OUTPUTS

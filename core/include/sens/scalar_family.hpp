@@ -7,28 +7,27 @@
 #pragma once
 
 #include <complex>
-#include <string>
-#include <type_traits>
-#include <utility>
-
 #include <sens/config.hpp>
 #include <sens/error.hpp>
 #include <sens/scalar/dual.hpp>
 #include <sens/scalar/hyper_dual.hpp>
 #include <sens/scalar/hyper_pair.hpp>
 #include <sens/scalar/scalar_traits.hpp>
+#include <string>
+#include <type_traits>
+#include <utility>
 
 static_assert(SENS_MAX_WIDTH == 8, "SENS_FOR_EACH_SCALAR lists widths 1..8; update it with SENS_MAX_WIDTH");
 
-#define SENS_FOR_EACH_SCALAR(X)                                                             \
-  X(double)                                                                                 \
-  X(std::complex<double>)                                                                   \
-  X(::sens::HyperPair)                                                                      \
-  X(::sens::Dual<1>) X(::sens::Dual<2>) X(::sens::Dual<3>) X(::sens::Dual<4>)               \
-  X(::sens::Dual<5>) X(::sens::Dual<6>) X(::sens::Dual<7>) X(::sens::Dual<8>)               \
-  X(::sens::HyperDual<1>) X(::sens::HyperDual<2>) X(::sens::HyperDual<3>)                   \
-  X(::sens::HyperDual<4>) X(::sens::HyperDual<5>) X(::sens::HyperDual<6>)                   \
-  X(::sens::HyperDual<7>) X(::sens::HyperDual<8>)
+#define SENS_FOR_EACH_SCALAR(X)                                                                                     \
+  X(double)                                                                                                         \
+  X(std::complex<double>)                                                                                           \
+  X(::sens::HyperPair)                                                                                              \
+  X(::sens::Dual<1>)                                                                                                \
+  X(::sens::Dual<2>) X(::sens::Dual<3>) X(::sens::Dual<4>) X(::sens::Dual<5>) X(::sens::Dual<6>) X(::sens::Dual<7>) \
+      X(::sens::Dual<8>) X(::sens::HyperDual<1>) X(::sens::HyperDual<2>) X(::sens::HyperDual<3>)                    \
+          X(::sens::HyperDual<4>) X(::sens::HyperDual<5>) X(::sens::HyperDual<6>) X(::sens::HyperDual<7>)           \
+              X(::sens::HyperDual<8>)
 
 SENS_BEGIN_NAMESPACE
 
@@ -36,19 +35,26 @@ SENS_BEGIN_NAMESPACE
 template <class F>
 decltype(auto) dispatch_width(int w, F&& f) {
   switch (w) {
-    case 1: return f(std::integral_constant<int, 1>{});
-    case 2: return f(std::integral_constant<int, 2>{});
-    case 3: return f(std::integral_constant<int, 3>{});
-    case 4: return f(std::integral_constant<int, 4>{});
-    case 5: return f(std::integral_constant<int, 5>{});
-    case 6: return f(std::integral_constant<int, 6>{});
-    case 7: return f(std::integral_constant<int, 7>{});
-    case 8: return f(std::integral_constant<int, 8>{});
+    case 1:
+      return f(std::integral_constant<int, 1>{});
+    case 2:
+      return f(std::integral_constant<int, 2>{});
+    case 3:
+      return f(std::integral_constant<int, 3>{});
+    case 4:
+      return f(std::integral_constant<int, 4>{});
+    case 5:
+      return f(std::integral_constant<int, 5>{});
+    case 6:
+      return f(std::integral_constant<int, 6>{});
+    case 7:
+      return f(std::integral_constant<int, 7>{});
+    case 8:
+      return f(std::integral_constant<int, 8>{});
     default:
-      throw Error(ErrorKind::unsupported,
-                  "derivative width must be in the [1, " + std::to_string(SENS_MAX_WIDTH) +
-                      "] range (state plus control components), but a value of " +
-                      std::to_string(w) + " was requested");
+      throw Error(ErrorKind::unsupported, "derivative width must be in the [1, " + std::to_string(SENS_MAX_WIDTH) +
+                                              "] range (state plus control components), but a value of " +
+                                              std::to_string(w) + " was requested");
   }
 }
 

@@ -59,15 +59,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sens/config.hpp>
+#include <sens/integrator/rk87_tableau.hpp>
+#include <sens/scalar/scalar_traits.hpp>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
-
-#include <sens/config.hpp>
-#include <sens/integrator/rk87_tableau.hpp>
-#include <sens/scalar/scalar_traits.hpp>
 
 SENS_BEGIN_NAMESPACE
 

@@ -28,11 +28,11 @@ extern "C" {
 enum sens_plugin_kind { SENS_PLUGIN_MODEL = 1, SENS_PLUGIN_BACKEND = 2 };
 
 typedef struct sens_plugin_entry_v {
-  uint32_t abi_version;     /* SENS_ABI_VERSION of the headers the plugin was built with */
-  uint32_t kind;            /* enum sens_plugin_kind */
-  const char* name;         /* e.g. "two_body", "variational" */
-  const char* description;  /* one line */
-  const char* build_info;   /* compiler and sens version, for `sens list` */
+  uint32_t abi_version;    /* SENS_ABI_VERSION of the headers the plugin was built with */
+  uint32_t kind;           /* enum sens_plugin_kind */
+  const char* name;        /* e.g. "two_body", "variational" */
+  const char* description; /* one line */
+  const char* build_info;  /* compiler and sens version, for `sens list` */
   void* (*create)(char* error, size_t error_size);
   void (*destroy)(void* object);
 } sens_plugin_entry_v;

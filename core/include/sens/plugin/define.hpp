@@ -7,14 +7,14 @@
 // reported through the error buffer; they never cross the C boundary.
 #pragma once
 
+#include <sens/plugin/abi.h>
+
 #include <cstdio>
 #include <exception>
 #include <new>
-
 #include <sens/backend.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/model_adapter.hpp>
-#include <sens/plugin/abi.h>
 
 #define SENS_STRINGIFY_(x) #x
 #define SENS_STRINGIFY(x) SENS_STRINGIFY_(x)
@@ -34,31 +34,27 @@ void* guarded_create(Make&& make, char* error, std::size_t error_size) noexcept 
 }
 }  // namespace sens::detail
 
-#define SENS_DEFINE_MODEL_PLUGIN(ModelType, source_text, type_name)                              \
-  namespace {                                                                                    \
-  void* sens_plugin_create(char* error, size_t error_size) {                                     \
-    return ::sens::detail::guarded_create(                                                       \
-        [] { return static_cast<::sens::Dynamics*>(                                              \
-                 new ::sens::ModelDynamics<ModelType>(source_text, type_name)); },               \
-        error, error_size);                                                                      \
-  }                                                                                              \
-  void sens_plugin_destroy(void* object) { delete static_cast<::sens::Dynamics*>(object); }      \
-  }                                                                                              \
-  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v sens_plugin_entry = {                  \
-      SENS_ABI_VERSION, SENS_PLUGIN_MODEL, ModelType::name, ModelType::description,              \
-      SENS_BUILD_INFO, &sens_plugin_create, &sens_plugin_destroy};
+#define SENS_DEFINE_MODEL_PLUGIN(ModelType, source_text, type_name)                                                  \
+  namespace {                                                                                                        \
+  void* sens_plugin_create(char* error, size_t error_size) {                                                         \
+    return ::sens::detail::guarded_create(                                                                           \
+        [] { return static_cast<::sens::Dynamics*>(new ::sens::ModelDynamics<ModelType>(source_text, type_name)); }, \
+        error, error_size);                                                                                          \
+  }                                                                                                                  \
+  void sens_plugin_destroy(void* object) { delete static_cast<::sens::Dynamics*>(object); }                          \
+  }                                                                                                                  \
+  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v sens_plugin_entry = {                                      \
+      SENS_ABI_VERSION, SENS_PLUGIN_MODEL,   ModelType::name,     ModelType::description,                            \
+      SENS_BUILD_INFO,  &sens_plugin_create, &sens_plugin_destroy};
 
-#define SENS_DEFINE_BACKEND_PLUGIN(BackendType, backend_name, backend_description)               \
-  namespace {                                                                                    \
-  void* sens_plugin_create(char* error, size_t error_size) {                                     \
-    return ::sens::detail::guarded_create(                                                       \
-        [] { return static_cast<::sens::SensitivityBackend*>(new BackendType()); }, error,       \
-        error_size);                                                                             \
-  }                                                                                              \
-  void sens_plugin_destroy(void* object) {                                                       \
-    delete static_cast<::sens::SensitivityBackend*>(object);                                     \
-  }                                                                                              \
-  }                                                                                              \
-  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v sens_plugin_entry = {                  \
-      SENS_ABI_VERSION, SENS_PLUGIN_BACKEND, backend_name, backend_description, SENS_BUILD_INFO, \
-      &sens_plugin_create, &sens_plugin_destroy};
+#define SENS_DEFINE_BACKEND_PLUGIN(BackendType, backend_name, backend_description)                                    \
+  namespace {                                                                                                         \
+  void* sens_plugin_create(char* error, size_t error_size) {                                                          \
+    return ::sens::detail::guarded_create([] { return static_cast<::sens::SensitivityBackend*>(new BackendType()); }, \
+                                          error, error_size);                                                         \
+  }                                                                                                                   \
+  void sens_plugin_destroy(void* object) { delete static_cast<::sens::SensitivityBackend*>(object); }                 \
+  }                                                                                                                   \
+  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v sens_plugin_entry = {                                       \
+      SENS_ABI_VERSION, SENS_PLUGIN_BACKEND, backend_name,        backend_description,                                \
+      SENS_BUILD_INFO,  &sens_plugin_create, &sens_plugin_destroy};

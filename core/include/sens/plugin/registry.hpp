@@ -11,12 +11,11 @@
 
 #include <filesystem>
 #include <memory>
+#include <sens/backend.hpp>
+#include <sens/dynamics.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <sens/backend.hpp>
-#include <sens/dynamics.hpp>
 
 SENS_BEGIN_NAMESPACE
 
@@ -43,9 +42,7 @@ class Registry {
   Registry();
   explicit Registry(std::vector<std::filesystem::path> search_path);
 
-  [[nodiscard]] const std::vector<std::filesystem::path>& search_path() const noexcept {
-    return m_search_path;
-  }
+  [[nodiscard]] const std::vector<std::filesystem::path>& search_path() const noexcept { return m_search_path; }
 
   // Every loadable plugin on the search path (the first of each kind and name wins); files that
   // look like plugins but fail to load are reported in `problems` instead of stopping the scan.

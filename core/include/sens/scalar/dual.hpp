@@ -292,43 +292,79 @@ SENS_HD constexpr Dual<N> operator/(double s, const Dual<N>& b) {
 // ---- comparisons: on the value part only ---------------------------------------------------
 
 template <int N>
-SENS_HD constexpr bool operator<(const Dual<N>& a, const Dual<N>& b) { return a.v < b.v; }
+SENS_HD constexpr bool operator<(const Dual<N>& a, const Dual<N>& b) {
+  return a.v < b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>(const Dual<N>& a, const Dual<N>& b) { return a.v > b.v; }
+SENS_HD constexpr bool operator>(const Dual<N>& a, const Dual<N>& b) {
+  return a.v > b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator<=(const Dual<N>& a, const Dual<N>& b) { return a.v <= b.v; }
+SENS_HD constexpr bool operator<=(const Dual<N>& a, const Dual<N>& b) {
+  return a.v <= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>=(const Dual<N>& a, const Dual<N>& b) { return a.v >= b.v; }
+SENS_HD constexpr bool operator>=(const Dual<N>& a, const Dual<N>& b) {
+  return a.v >= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator==(const Dual<N>& a, const Dual<N>& b) { return a.v == b.v; }
+SENS_HD constexpr bool operator==(const Dual<N>& a, const Dual<N>& b) {
+  return a.v == b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator!=(const Dual<N>& a, const Dual<N>& b) { return a.v != b.v; }
+SENS_HD constexpr bool operator!=(const Dual<N>& a, const Dual<N>& b) {
+  return a.v != b.v;
+}
 
 template <int N>
-SENS_HD constexpr bool operator<(const Dual<N>& a, double s) { return a.v < s; }
+SENS_HD constexpr bool operator<(const Dual<N>& a, double s) {
+  return a.v < s;
+}
 template <int N>
-SENS_HD constexpr bool operator>(const Dual<N>& a, double s) { return a.v > s; }
+SENS_HD constexpr bool operator>(const Dual<N>& a, double s) {
+  return a.v > s;
+}
 template <int N>
-SENS_HD constexpr bool operator<=(const Dual<N>& a, double s) { return a.v <= s; }
+SENS_HD constexpr bool operator<=(const Dual<N>& a, double s) {
+  return a.v <= s;
+}
 template <int N>
-SENS_HD constexpr bool operator>=(const Dual<N>& a, double s) { return a.v >= s; }
+SENS_HD constexpr bool operator>=(const Dual<N>& a, double s) {
+  return a.v >= s;
+}
 template <int N>
-SENS_HD constexpr bool operator==(const Dual<N>& a, double s) { return a.v == s; }
+SENS_HD constexpr bool operator==(const Dual<N>& a, double s) {
+  return a.v == s;
+}
 template <int N>
-SENS_HD constexpr bool operator!=(const Dual<N>& a, double s) { return a.v != s; }
+SENS_HD constexpr bool operator!=(const Dual<N>& a, double s) {
+  return a.v != s;
+}
 
 template <int N>
-SENS_HD constexpr bool operator<(double s, const Dual<N>& b) { return s < b.v; }
+SENS_HD constexpr bool operator<(double s, const Dual<N>& b) {
+  return s < b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>(double s, const Dual<N>& b) { return s > b.v; }
+SENS_HD constexpr bool operator>(double s, const Dual<N>& b) {
+  return s > b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator<=(double s, const Dual<N>& b) { return s <= b.v; }
+SENS_HD constexpr bool operator<=(double s, const Dual<N>& b) {
+  return s <= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>=(double s, const Dual<N>& b) { return s >= b.v; }
+SENS_HD constexpr bool operator>=(double s, const Dual<N>& b) {
+  return s >= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator==(double s, const Dual<N>& b) { return s == b.v; }
+SENS_HD constexpr bool operator==(double s, const Dual<N>& b) {
+  return s == b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator!=(double s, const Dual<N>& b) { return s != b.v; }
+SENS_HD constexpr bool operator!=(double s, const Dual<N>& b) {
+  return s != b.v;
+}
 
 // ---- elementary functions ------------------------------------------------------------------
 
@@ -501,7 +537,7 @@ SENS_HD inline Dual<N> hypot(double a, const Dual<N>& b) {
 template <int N>
 SENS_HD inline Dual<N> pow(const Dual<N>& a, double p) {
   const double f = pow(a.v, p);
-  if (p == 0.0) return Dual<N>(f);  // case 1
+  if (p == 0.0) return Dual<N>(f);                    // case 1
   return detail::chain(a, f, p * pow(a.v, p - 1.0));  // cases 2 and 3
 }
 

@@ -11,9 +11,8 @@
 #error "sens/scalar/eigen_support.hpp is host only"
 #endif
 
-#include <limits>
-
 #include <Eigen/Core>
+#include <limits>
 
 #include "sens/scalar/dual.hpp"
 #include "sens/scalar/hyper_dual.hpp"
@@ -79,8 +78,8 @@ struct NumTraits<sens::Dual<N>> : sens::detail::SensNumTraits<sens::Dual<N>, N +
 // HyperDual<N>: 1 + N + N(N+1)/2 doubles; a multiply costs about 2 + 3N + 2N(N+1) operations.
 template <int N>
 struct NumTraits<sens::HyperDual<N>>
-    : sens::detail::SensNumTraits<sens::HyperDual<N>, 1 + N + N * (N + 1) / 2, 1 + N + N * (N + 1) / 2,
-                                  1 + 3 * N + 7 * N * (N + 1) / 2> {};
+    : sens::detail::SensNumTraits<sens::HyperDual<N>, 1 + N + N*(N + 1) / 2, 1 + N + N*(N + 1) / 2,
+                                  1 + 3 * N + 7 * N*(N + 1) / 2> {};
 
 // HyperPair: 4 doubles; a multiply is 9 multiplies and 5 adds.
 template <>

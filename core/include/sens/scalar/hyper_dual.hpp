@@ -48,8 +48,8 @@ struct HyperDual {
 
   static constexpr int hess_size = N * (N + 1) / 2;
 
-  double v;                // value
-  double g[N];             // gradient: g[j] = dx/dp_j
+  double v;                   // value
+  double g[N];                // gradient: g[j] = dx/dp_j
   double h[N * (N + 1) / 2];  // Hessian upper triangle, h[sym_index(j, k, N)] = d2x/dp_j dp_k
 
   SENS_HD constexpr HyperDual() : v(0.0), g{}, h{} {}
@@ -249,10 +249,10 @@ SENS_HD inline Partials2 partials_hypot(double a, double b) {
 // pow(a + h, p), p constant: cases 1, 1b, 2, 3.
 SENS_HD inline Taylor2 taylor_pow_of_base(double a, double p) {
   const double f = pow(a, p);
-  if (p == 0.0) return Taylor2{f, 0.0, 0.0};                    // case 1
-  const double d1 = p * pow(a, p - 1.0);                         // cases 2, 3
-  if (p == 1.0) return Taylor2{f, d1, 0.0};                      // case 1b
-  return Taylor2{f, d1, p * (p - 1.0) * pow(a, p - 2.0)};        // cases 2, 3
+  if (p == 0.0) return Taylor2{f, 0.0, 0.0};               // case 1
+  const double d1 = p * pow(a, p - 1.0);                   // cases 2, 3
+  if (p == 1.0) return Taylor2{f, d1, 0.0};                // case 1b
+  return Taylor2{f, d1, p * (p - 1.0) * pow(a, p - 2.0)};  // cases 2, 3
 }
 
 // pow(b, x + k), b constant: case 4.
@@ -269,9 +269,9 @@ SENS_HD inline Partials2 partials_pow(double a, double x) {
   Partials2 p{};
   p.f = pow(a, x);
   const double pm1 = pow(a, x - 1.0);
-  p.fa = x == 0.0 ? 0.0 : x * pm1;                                               // case 1
-  p.faa = (x == 0.0 || x == 1.0) ? 0.0 : x * (x - 1.0) * pow(a, x - 2.0);        // cases 1, 1b
-  if (a == 0.0 && x > 0.0) {                                                     // case 4
+  p.fa = x == 0.0 ? 0.0 : x * pm1;                                         // case 1
+  p.faa = (x == 0.0 || x == 1.0) ? 0.0 : x * (x - 1.0) * pow(a, x - 2.0);  // cases 1, 1b
+  if (a == 0.0 && x > 0.0) {                                               // case 4
     p.fb = 0.0;
     p.fbb = 0.0;
     p.fab = x > 1.0 ? 0.0 : pm1 * (1.0 + x * log(a));
@@ -486,76 +486,142 @@ SENS_HD constexpr HyperDual<N> operator/(double s, const HyperDual<N>& b) {
 // ---- comparisons: on the value part only ---------------------------------------------------
 
 template <int N>
-SENS_HD constexpr bool operator<(const HyperDual<N>& a, const HyperDual<N>& b) { return a.v < b.v; }
+SENS_HD constexpr bool operator<(const HyperDual<N>& a, const HyperDual<N>& b) {
+  return a.v < b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>(const HyperDual<N>& a, const HyperDual<N>& b) { return a.v > b.v; }
+SENS_HD constexpr bool operator>(const HyperDual<N>& a, const HyperDual<N>& b) {
+  return a.v > b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator<=(const HyperDual<N>& a, const HyperDual<N>& b) { return a.v <= b.v; }
+SENS_HD constexpr bool operator<=(const HyperDual<N>& a, const HyperDual<N>& b) {
+  return a.v <= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>=(const HyperDual<N>& a, const HyperDual<N>& b) { return a.v >= b.v; }
+SENS_HD constexpr bool operator>=(const HyperDual<N>& a, const HyperDual<N>& b) {
+  return a.v >= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator==(const HyperDual<N>& a, const HyperDual<N>& b) { return a.v == b.v; }
+SENS_HD constexpr bool operator==(const HyperDual<N>& a, const HyperDual<N>& b) {
+  return a.v == b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator!=(const HyperDual<N>& a, const HyperDual<N>& b) { return a.v != b.v; }
+SENS_HD constexpr bool operator!=(const HyperDual<N>& a, const HyperDual<N>& b) {
+  return a.v != b.v;
+}
 
 template <int N>
-SENS_HD constexpr bool operator<(const HyperDual<N>& a, double s) { return a.v < s; }
+SENS_HD constexpr bool operator<(const HyperDual<N>& a, double s) {
+  return a.v < s;
+}
 template <int N>
-SENS_HD constexpr bool operator>(const HyperDual<N>& a, double s) { return a.v > s; }
+SENS_HD constexpr bool operator>(const HyperDual<N>& a, double s) {
+  return a.v > s;
+}
 template <int N>
-SENS_HD constexpr bool operator<=(const HyperDual<N>& a, double s) { return a.v <= s; }
+SENS_HD constexpr bool operator<=(const HyperDual<N>& a, double s) {
+  return a.v <= s;
+}
 template <int N>
-SENS_HD constexpr bool operator>=(const HyperDual<N>& a, double s) { return a.v >= s; }
+SENS_HD constexpr bool operator>=(const HyperDual<N>& a, double s) {
+  return a.v >= s;
+}
 template <int N>
-SENS_HD constexpr bool operator==(const HyperDual<N>& a, double s) { return a.v == s; }
+SENS_HD constexpr bool operator==(const HyperDual<N>& a, double s) {
+  return a.v == s;
+}
 template <int N>
-SENS_HD constexpr bool operator!=(const HyperDual<N>& a, double s) { return a.v != s; }
+SENS_HD constexpr bool operator!=(const HyperDual<N>& a, double s) {
+  return a.v != s;
+}
 
 template <int N>
-SENS_HD constexpr bool operator<(double s, const HyperDual<N>& b) { return s < b.v; }
+SENS_HD constexpr bool operator<(double s, const HyperDual<N>& b) {
+  return s < b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>(double s, const HyperDual<N>& b) { return s > b.v; }
+SENS_HD constexpr bool operator>(double s, const HyperDual<N>& b) {
+  return s > b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator<=(double s, const HyperDual<N>& b) { return s <= b.v; }
+SENS_HD constexpr bool operator<=(double s, const HyperDual<N>& b) {
+  return s <= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator>=(double s, const HyperDual<N>& b) { return s >= b.v; }
+SENS_HD constexpr bool operator>=(double s, const HyperDual<N>& b) {
+  return s >= b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator==(double s, const HyperDual<N>& b) { return s == b.v; }
+SENS_HD constexpr bool operator==(double s, const HyperDual<N>& b) {
+  return s == b.v;
+}
 template <int N>
-SENS_HD constexpr bool operator!=(double s, const HyperDual<N>& b) { return s != b.v; }
+SENS_HD constexpr bool operator!=(double s, const HyperDual<N>& b) {
+  return s != b.v;
+}
 
 // ---- elementary functions: the chain rule on the coefficients of detail::taylor_* -----------
 
 template <int N>
-SENS_HD inline HyperDual<N> sqrt(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_sqrt(a.v)); }
+SENS_HD inline HyperDual<N> sqrt(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_sqrt(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> cbrt(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_cbrt(a.v)); }
+SENS_HD inline HyperDual<N> cbrt(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_cbrt(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> exp(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_exp(a.v)); }
+SENS_HD inline HyperDual<N> exp(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_exp(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> log(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_log(a.v)); }
+SENS_HD inline HyperDual<N> log(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_log(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> sin(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_sin(a.v)); }
+SENS_HD inline HyperDual<N> sin(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_sin(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> cos(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_cos(a.v)); }
+SENS_HD inline HyperDual<N> cos(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_cos(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> tan(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_tan(a.v)); }
+SENS_HD inline HyperDual<N> tan(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_tan(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> asin(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_asin(a.v)); }
+SENS_HD inline HyperDual<N> asin(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_asin(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> acos(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_acos(a.v)); }
+SENS_HD inline HyperDual<N> acos(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_acos(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> atan(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_atan(a.v)); }
+SENS_HD inline HyperDual<N> atan(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_atan(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> sinh(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_sinh(a.v)); }
+SENS_HD inline HyperDual<N> sinh(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_sinh(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> cosh(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_cosh(a.v)); }
+SENS_HD inline HyperDual<N> cosh(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_cosh(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> tanh(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_tanh(a.v)); }
+SENS_HD inline HyperDual<N> tanh(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_tanh(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> abs(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_abs(a.v)); }
+SENS_HD inline HyperDual<N> abs(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_abs(a.v));
+}
 template <int N>
-SENS_HD inline HyperDual<N> fabs(const HyperDual<N>& a) { return detail::chain(a, detail::taylor_abs(a.v)); }
+SENS_HD inline HyperDual<N> fabs(const HyperDual<N>& a) {
+  return detail::chain(a, detail::taylor_abs(a.v));
+}
 
 template <int N>
 SENS_HD inline HyperDual<N> atan2(const HyperDual<N>& y, const HyperDual<N>& x) {
@@ -594,8 +660,8 @@ SENS_HD inline HyperDual<N> pow(double b, const HyperDual<N>& x) {
 }
 template <int N>
 SENS_HD inline HyperDual<N> pow(const HyperDual<N>& a, const HyperDual<N>& x) {
-  if (detail::is_constant(x)) return pow(a, x.v);  // case 5
-  if (detail::is_constant(a)) return pow(a.v, x);  // case 6
+  if (detail::is_constant(x)) return pow(a, x.v);              // case 5
+  if (detail::is_constant(a)) return pow(a.v, x);              // case 6
   return detail::chain(a, x, detail::partials_pow(a.v, x.v));  // case 7
 }
 

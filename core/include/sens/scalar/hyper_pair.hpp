@@ -224,8 +224,8 @@ SENS_HD inline HyperPair pow(double b, const HyperPair& x) {
   return detail::chain(x, detail::taylor_pow_of_exponent(b, x.v));
 }
 SENS_HD inline HyperPair pow(const HyperPair& a, const HyperPair& x) {
-  if (detail::is_constant(x)) return pow(a, x.v);  // case 5
-  if (detail::is_constant(a)) return pow(a.v, x);  // case 6
+  if (detail::is_constant(x)) return pow(a, x.v);              // case 5
+  if (detail::is_constant(a)) return pow(a.v, x);              // case 6
   return detail::chain(a, x, detail::partials_pow(a.v, x.v));  // case 7
 }
 

@@ -46,8 +46,8 @@ struct OrbitRaising {
     const T& vr = x[2];
     const T& vt = x[3];
     const T& beta = u[0];
-    dxdt[0] = vr;                                              // Eq. 51
-    dxdt[1] = vt / r;                                          // Eq. 52
+    dxdt[0] = vr;                                               // Eq. 51
+    dxdt[1] = vt / r;                                           // Eq. 52
     dxdt[2] = vt * vt / r - mu / (r * r) + thrust * sin(beta);  // Eq. 53
     dxdt[3] = -vr * vt / r + thrust * cos(beta);                // Eq. 54
   }

@@ -64,16 +64,29 @@ namespace models {
 
 struct ShuttleReentry {
   static constexpr const char* name = "shuttle_reentry";
-  static constexpr const char* description =
-      "space shuttle atmospheric entry, Betts Example 6.1 (ft, slug, s, rad)";
+  static constexpr const char* description = "space shuttle atmospheric entry, Betts Example 6.1 (ft, slug, s, rad)";
   static constexpr int state_dim = 6;
   static constexpr int control_dim = 2;
   static constexpr int param_count = 16;
 
   // Indices into params[] / p.
   enum Param : int {
-    p_weight, p_g0, p_s, p_a0, p_a1, p_b0, p_b1, p_b2,
-    p_c0, p_c1, p_c2, p_c3, p_mu, p_re, p_rho0, p_hr
+    p_weight,
+    p_g0,
+    p_s,
+    p_a0,
+    p_a1,
+    p_b0,
+    p_b1,
+    p_b2,
+    p_c0,
+    p_c1,
+    p_c2,
+    p_c3,
+    p_mu,
+    p_re,
+    p_rho0,
+    p_hr
   };
   static constexpr ParamSpec params[param_count] = {
       {"weight", 203000.0, "lb", "vehicle weight (Betts Ex. 6.1); mass = weight / g0"},
@@ -121,11 +134,11 @@ struct ShuttleReentry {
     const T st = sin(theta), ct = cos(theta);
     const T v_over_r = v / r;
 
-    dxdt[0] = v * sg;                                                    // Eq. 44
-    dxdt[1] = v_over_r * sp * cg / ct;                                   // Eq. 45
-    dxdt[2] = v_over_r * cg * cp;                                        // Eq. 46
-    dxdt[3] = -drag / mass - g * sg;                                     // Eq. 47
-    dxdt[4] = lift * cos(beta) / (mass * v) + cg * (v_over_r - g / v);   // Eq. 48
+    dxdt[0] = v * sg;                                                             // Eq. 44
+    dxdt[1] = v_over_r * sp * cg / ct;                                            // Eq. 45
+    dxdt[2] = v_over_r * cg * cp;                                                 // Eq. 46
+    dxdt[3] = -drag / mass - g * sg;                                              // Eq. 47
+    dxdt[4] = lift * cos(beta) / (mass * v) + cg * (v_over_r - g / v);            // Eq. 48
     dxdt[5] = lift * sin(beta) / (mass * v * cg) + v_over_r * cg * sp * st / ct;  // Eq. 49
   }
 

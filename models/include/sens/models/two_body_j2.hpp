@@ -44,9 +44,9 @@ struct TwoBodyJ2 {
     const double mu = p[0], j2 = p[1], re = p[2];
     const T r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
     const T r = sqrt(r2);
-    const T kepler = -mu / (r2 * r);          // -mu / |r|^3
-    const T k = (1.5 * j2 * re * re) / r2;    // 3/2 J2 (R/|r|)^2
-    const T s = 5.0 * x[2] * x[2] / r2;       // 5 z^2 / |r|^2
+    const T kepler = -mu / (r2 * r);        // -mu / |r|^3
+    const T k = (1.5 * j2 * re * re) / r2;  // 3/2 J2 (R/|r|)^2
+    const T s = 5.0 * x[2] * x[2] / r2;     // 5 z^2 / |r|^2
     const T fxy = kepler * (1.0 + k * (1.0 - s));
     const T fz = kepler * (1.0 + k * (3.0 - s));
     dxdt[0] = x[3];

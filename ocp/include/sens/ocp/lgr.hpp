@@ -21,19 +21,18 @@
 // rounding. Legendre values come from the three-term recurrence, which is stable on [-1, 1].
 #pragma once
 
+#include <sens/config.hpp>
 #include <span>
 #include <vector>
-
-#include <sens/config.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
 
 struct FlippedRadau {
-  int n = 0;                   // collocation points
-  std::vector<double> tau;     // n + 1 points: tau[0] = -1, tau[1..n] the collocation points, tau[n] = 1
-  std::vector<double> weights; // n quadrature weights, weights[i - 1] belongs to tau[i]
-  std::vector<double> d;       // D~, row-major n x (n + 1): d[(i - 1) * (n + 1) + j] = L_j'(tau_i)
+  int n = 0;                    // collocation points
+  std::vector<double> tau;      // n + 1 points: tau[0] = -1, tau[1..n] the collocation points, tau[n] = 1
+  std::vector<double> weights;  // n quadrature weights, weights[i - 1] belongs to tau[i]
+  std::vector<double> d;        // D~, row-major n x (n + 1): d[(i - 1) * (n + 1) + j] = L_j'(tau_i)
 
   [[nodiscard]] double D(int i, int j) const { return d[static_cast<std::size_t>(i - 1) * (n + 1) + j]; }
 };

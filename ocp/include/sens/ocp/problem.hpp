@@ -15,11 +15,10 @@
 #include <functional>
 #include <limits>
 #include <memory>
-#include <string>
-#include <vector>
-
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
+#include <string>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
@@ -77,7 +76,7 @@ struct OcpProblem {
   std::vector<double> x0_lo, x0_hi;  // initial state box (equal bounds: fixed)
   std::vector<double> xf_lo, xf_hi;  // final state box
   double t0 = 0.0;
-  double tf_lo = 1.0, tf_hi = 1.0;   // equal: fixed final time (no tf variable)
+  double tf_lo = 1.0, tf_hi = 1.0;  // equal: fixed final time (no tf variable)
   std::vector<PathConstraint> path;
   std::shared_ptr<const MayerTerm> mayer;  // may be null when lagrange_output >= 0
   int lagrange_output = -1;                // output index of the running cost, -1: none

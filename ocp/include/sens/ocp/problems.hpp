@@ -21,12 +21,11 @@
 #pragma once
 
 #include <memory>
-#include <string>
-#include <string_view>
-
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/ocp/problem.hpp>
+#include <string>
+#include <string_view>
 
 SENS_BEGIN_NAMESPACE
 class Registry;

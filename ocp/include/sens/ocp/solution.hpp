@@ -14,13 +14,12 @@
 // the maximum of |x_prop(t_i) - X_i| over the nodes are reported for each state component.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/integrator/rk87.hpp>
 #include <sens/ocp/lgr.hpp>
+#include <string>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
@@ -29,11 +28,11 @@ struct OcpSolution {
   std::string problem;
   int nodes = 0, state_dim = 0, control_dim = 0;
   double t0 = 0.0, tf = 0.0;
-  std::vector<double> tau;       // n + 1 pseudospectral times
-  std::vector<double> t;         // n + 1 physical times
-  std::vector<double> states;    // (n + 1) x ns, row-major
-  std::vector<double> controls;  // (n + 1) x nc; row 0 extrapolated (not an NLP variable)
-  std::vector<double> costates;  // (n + 1) x ns; row 0 extrapolated
+  std::vector<double> tau;               // n + 1 pseudospectral times
+  std::vector<double> t;                 // n + 1 physical times
+  std::vector<double> states;            // (n + 1) x ns, row-major
+  std::vector<double> controls;          // (n + 1) x nc; row 0 extrapolated (not an NLP variable)
+  std::vector<double> costates;          // (n + 1) x ns; row 0 extrapolated
   std::vector<double> path_multipliers;  // n x (number of path constraints), IPOPT's (unnormalised)
   // IPOPT's bound multipliers z_L, z_U (>= 0) at the solution, for warm starts (docs/ocp.md, "Warm
   // start"): states (n + 1) x ns, controls (n + 1) x nc (row 0 unused, 0), tf. Empty when unknown
@@ -42,8 +41,8 @@ struct OcpSolution {
   std::vector<double> state_bound_lo, state_bound_hi, control_bound_lo, control_bound_hi;
   double tf_bound_lo = 0.0, tf_bound_hi = 0.0;
   [[nodiscard]] bool has_multipliers(int path_dim) const;
-  double cost = 0.0;             // J as minimised
-  double objective = 0.0;        // the problem's reported objective (see OcpProblem::report)
+  double cost = 0.0;       // J as minimised
+  double objective = 0.0;  // the problem's reported objective (see OcpProblem::report)
   int iterations = 0;
   double cpu_seconds = 0.0, wall_seconds = 0.0;
   std::string status = "not solved";
@@ -64,9 +63,9 @@ struct OcpSolution {
 };
 
 struct Discrepancy {
-  std::vector<double> mean, max;  // per state component
-  std::vector<double> propagated; // (n + 1) x ns, the propagated states at the node times
-  bool ok = true;                 // false when the integrator stopped early
+  std::vector<double> mean, max;   // per state component
+  std::vector<double> propagated;  // (n + 1) x ns, the propagated states at the node times
+  bool ok = true;                  // false when the integrator stopped early
   std::string message;
 };
 

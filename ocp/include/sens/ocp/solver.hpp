@@ -13,14 +13,13 @@
 // warm_start_ipopt_defaults().
 #pragma once
 
-#include <string>
-#include <utility>
-#include <vector>
-
 #include <sens/config.hpp>
 #include <sens/ocp/problem.hpp>
 #include <sens/ocp/solution.hpp>
 #include <sens/ocp/transcription.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {

@@ -27,13 +27,12 @@
 #pragma once
 
 #include <complex>
-#include <string>
-#include <string_view>
-#include <vector>
-
 #include <sens/config.hpp>
 #include <sens/ocp/lgr.hpp>
 #include <sens/ocp/problem.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
@@ -121,13 +120,13 @@ class Transcription {
   FlippedRadau m_lgr;
   std::vector<int> m_jrow, m_jcol;
   // Positions in the Jacobian values: D~ entries (constant part) and per-node blocks.
-  std::vector<int> m_jd_pos;        // for each D~ entry (row F_i,s; column X_j,s), in order i, s, j
-  std::vector<int> m_jnode_pos;     // per node i: nq... the F block (ns x w) then the G block (ng x w)
-  std::vector<int> m_jtf_pos;       // per node: ns entries of the tf column (free tf)
+  std::vector<int> m_jd_pos;     // for each D~ entry (row F_i,s; column X_j,s), in order i, s, j
+  std::vector<int> m_jnode_pos;  // per node i: nq... the F block (ns x w) then the G block (ng x w)
+  std::vector<int> m_jtf_pos;    // per node: ns entries of the tf column (free tf)
   std::vector<int> m_hrow, m_hcol;
-  std::vector<int> m_hnode_start;   // per node: start of its w(w+1)/2 lower-triangle entries
-  std::vector<int> m_htf_start;     // per node: start of its w tf-row entries (free tf)
-  int m_htftf = -1;                 // (tf, tf) entry
+  std::vector<int> m_hnode_start;                // per node: start of its w(w+1)/2 lower-triangle entries
+  std::vector<int> m_htf_start;                  // per node: start of its w tf-row entries (free tf)
+  int m_htftf = -1;                              // (tf, tf) entry
   mutable std::vector<double> m_q, m_dq, m_d2q;  // node workspaces
 };
 

@@ -26,10 +26,9 @@
 // This header exposes no CUDA type; only src/cuda.cpp includes the CUDA runtime and NVRTC.
 #pragma once
 
+#include <sens/backend.hpp>
 #include <string>
 #include <vector>
-
-#include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace backends {
@@ -54,7 +53,8 @@ bool device_available(std::string* why = nullptr, int device = 0);
 // records are (t_j, h_j, x_j[0..n)) back to back; returns count * map_size(n + m, order) doubles
 // and, when x_next != nullptr, the value parts of the steps (count * n).
 std::vector<double> device_step_maps(const Dynamics& dynamics, int order, const std::vector<double>& records,
-                                     const std::vector<double>& u, int device = 0, std::vector<double>* x_next = nullptr);
+                                     const std::vector<double>& u, int device = 0,
+                                     std::vector<double>* x_next = nullptr);
 
 // The NVRTC source of the kernels for a model, as compiled (for the notes and for debugging).
 std::string kernel_source(const Dynamics& dynamics, int order);

@@ -25,7 +25,6 @@
 #pragma once
 
 #include <memory>
-
 #include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE

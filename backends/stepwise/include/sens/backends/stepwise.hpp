@@ -118,7 +118,8 @@ template <int R, class S>
 SENS_HD inline void combine(int n, double h, const S* x, const S* k, S* y) {
   constexpr int width = FlatWidth<S>::value;
   if constexpr (width > 0) {
-    combine<R>(n * width, h, reinterpret_cast<const double*>(x), reinterpret_cast<const double*>(k), reinterpret_cast<double*>(y));
+    combine<R>(n * width, h, reinterpret_cast<const double*>(x), reinterpret_cast<const double*>(k),
+               reinterpret_cast<double*>(y));
   } else {
     for (int i = 0; i < n; ++i) {
       S sum;
@@ -155,7 +156,8 @@ SENS_HD inline void rk87_take_step(F& f, int n, double t, double h, const S* x, 
 // seeded with (I, 0), are Phi1 - I and Phi2 at full relative precision (forming I + small
 // would round the small part to the absolute precision of 1).
 template <class S, class F>
-SENS_HD inline void rk87_take_step_increment(F& f, int n, double t, double h, const S* x, const S* u, S* dx, S* k, S* y) {
+SENS_HD inline void rk87_take_step_increment(F& f, int n, double t, double h, const S* x, const S* u, S* dx, S* k,
+                                             S* y) {
   f(t, x, u, k);
   detail::stages<1>(f, n, t, h, x, u, k, y);
   constexpr int width = detail::FlatWidth<S>::value;
@@ -180,8 +182,8 @@ SENS_HD inline void rk87_take_step_increment(F& f, int n, double t, double h, co
 //   n <= NMAX state components, m = w - n <= W - n controls u (constant), W >= w.
 //   phi_out: w*w doubles. x_next (optional, may be nullptr): the value part, = the CPU's state.
 template <int NMAX, int W, class F>
-SENS_HD inline void step_map1(F& f, int n, int w, double t, double h, const double* x, const double* u,
-                              double* phi_out, double* x_next) {
+SENS_HD inline void step_map1(F& f, int n, int w, double t, double h, const double* x, const double* u, double* phi_out,
+                              double* x_next) {
   Dual<W> xs[NMAX], us[W], k[13 * NMAX], y[NMAX], dx[NMAX];
   for (int i = 0; i < n; ++i) xs[i] = Dual<W>::variable(x[i], i);
   for (int j = 0; j < w - n; ++j) us[j] = Dual<W>::variable(u[j], n + j);
@@ -197,12 +199,13 @@ SENS_HD inline void step_map1(F& f, int n, int w, double t, double h, const doub
 // Order 2: the STM and STT of step j in the extended variables; map_out holds
 // map_size(w, 2) doubles (phi, then psi).
 template <int NMAX, int W, class F>
-SENS_HD inline void step_map2(F& f, int n, int w, double t, double h, const double* x, const double* u,
-                              double* map_out, double* x_next) {
+SENS_HD inline void step_map2(F& f, int n, int w, double t, double h, const double* x, const double* u, double* map_out,
+                              double* x_next) {
   HyperDual<W> xs[NMAX], us[W], k[13 * NMAX], y[NMAX], dx[NMAX];
   for (int i = 0; i < n; ++i) xs[i] = HyperDual<W>::variable(x[i], i);
   for (int j = 0; j < w - n; ++j) us[j] = HyperDual<W>::variable(u[j], n + j);
-  rk87_take_step_increment(f, n, t, h, static_cast<const HyperDual<W>*>(xs), static_cast<const HyperDual<W>*>(us), dx, k, y);
+  rk87_take_step_increment(f, n, t, h, static_cast<const HyperDual<W>*>(xs), static_cast<const HyperDual<W>*>(us), dx,
+                           k, y);
   double* d = map_out;
   double* psi = map_out + w * w;
   for (int i = 0; i < n; ++i) {
@@ -248,8 +251,8 @@ SENS_HD inline double compose_w_entry(int w, const double* psi_b, const double* 
 }
 
 // psi entry (i, j, k), given the slab W_i (w x w, W_i[l*w + k]).
-SENS_HD inline double compose_psi_entry(int w, const double* db, const double* psi_a, const double* da, const double* wi, int i,
-                                        int j, int k) {
+SENS_HD inline double compose_psi_entry(int w, const double* db, const double* psi_a, const double* da,
+                                        const double* wi, int i, int j, int k) {
   double s1 = 0.0, s2 = 0.0;
   for (int l = 0; l < w; ++l) {
     s1 += db[i * w + l] * psi_a[(l * w + j) * w + k];  // Db psi_a
@@ -268,7 +271,8 @@ SENS_HD inline void compose_map(int w, int order, const double* later, const dou
     for (int i = 0; i < w; ++i) {
       for (int q = 0; q < ww; ++q) wi[q] = compose_w_entry(w, later + ww, da, i * ww + q);
       for (int j = 0; j < w; ++j)
-        for (int k = 0; k < w; ++k) out[ww + (i * w + j) * w + k] = compose_psi_entry(w, db, earlier + ww, da, wi, i, j, k);
+        for (int k = 0; k < w; ++k)
+          out[ww + (i * w + j) * w + k] = compose_psi_entry(w, db, earlier + ww, da, wi, i, j, k);
     }
   }
   for (int e = 0; e < w * w; ++e) out[e] = compose_d_entry(w, db, da, e);

@@ -4,11 +4,10 @@
 #pragma once
 
 #include <cstddef>
-#include <vector>
-
 #include <sens/backends/stepwise.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/scalar_family.hpp>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace stepwise {
