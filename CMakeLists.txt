@@ -17,6 +17,10 @@ option(SENS_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 option(SENS_WITH_CUDA "Build the CUDA backend when nvcc is found" ON)
 option(SENS_WITH_OCP "Build the optimal-control part (ocp/, `sens ocp`) when IPOPT is found" ON)
 
+# The plugin ABI version: bump it whenever Dynamics, SensitivityBackend, Problem, Result or the
+# plugin entry change (it names the inline namespace, see core/include/sens/version.hpp.in).
+set(SENS_ABI_VERSION 2)
+
 include(GNUInstallDirs)
 include(cmake/SensWarnings.cmake)
 include(cmake/SensPlugins.cmake)

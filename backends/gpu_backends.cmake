@@ -13,9 +13,13 @@ target_link_libraries(sens_backend_impl_parallel PUBLIC sens_stepwise)
 if(SENS_HAVE_CUDA)
   # The header texts NVRTC compiles the kernels from, embedded as a table {include name, text}.
   set(_sens_cuda_headers
+    "sens/version.hpp=${SENS_GENERATED_INCLUDE_DIR}/sens/version.hpp"
     "sens/config.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/config.hpp"
     "sens/model.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/model.hpp"
+    "sens/integrator/options.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/integrator/options.hpp"
     "sens/integrator/rk87_tableau.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/integrator/rk87_tableau.hpp"
+    "sens/integrator/rk87_core.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/integrator/rk87_core.hpp"
+    "sens/diff/seeds.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/diff/seeds.hpp"
     "sens/sensitivity/compose.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/sensitivity/compose.hpp"
     "sens/backends/stepwise.hpp=${CMAKE_CURRENT_SOURCE_DIR}/stepwise/include/sens/backends/stepwise.hpp"
     "sens/cuda/step_maps.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_maps.cuh")

@@ -35,8 +35,9 @@ struct TwoBodyRhs {  // the model's own source (models/two_body.hpp), for any sc
   void operator()(double t, const S* x, const S* u, S* dx) const {
     sens::models::TwoBody::rhs<S>(t, x, u, &mu, dx);
   }
-  void operator()(double t, const double* x, double* dx) const {
-    (*this)(t, x, static_cast<const double*>(nullptr), dx);
+  template <class S>
+  void operator()(double t, const S* x, S* dx) const {
+    (*this)(t, x, static_cast<const S*>(nullptr), dx);
   }
 };
 
@@ -156,8 +157,7 @@ int main(int argc, char** argv) {
         x[i].v = xs[6 * j + i];
         for (int c = 0; c < 6; ++c) x[i].d[c] = phi[i * 6 + c];
       }
-      sens::stepwise::rk87_take_step_increment(f, 6, ts[j], hs[j], static_cast<const sens::Dual<6>*>(x),
-                                               static_cast<const sens::Dual<6>*>(nullptr), dx, k, y);
+      sens::rk87::step_increment(f, 6, ts[j], hs[j], static_cast<const sens::Dual<6>*>(x), dx, k, y);
       for (int e = 0; e < 36; ++e) {
         if (kahan) {
           kahan_add(phi[e], comp[e], dx[e / 6].d[e % 6]);
@@ -171,8 +171,8 @@ int main(int argc, char** argv) {
   auto chunked = [&](long chunk) {
     std::vector<double> acc(36, 0.0), part(36), scratch(36), next(36);
     for (long first = 0; first < steps; first += chunk) {
-      sens::stepwise::fold_range(6, 1, &maps[36 * first], std::min(chunk, steps - first), part.data(), scratch.data());
-      sens::stepwise::compose_map(6, 1, part.data(), acc.data(), next.data());
+      sens::fold_range(6, 1, &maps[36 * first], std::min(chunk, steps - first), part.data(), scratch.data());
+      sens::compose_map(6, 1, part.data(), acc.data(), next.data());
       acc.swap(next);
     }
     return plus_identity(acc);

@@ -252,11 +252,16 @@ OdeintRun integrate(const std::vector<double>& x0, double tf) {
 // ---------------------------------------------------------------------------------------------
 struct Fixture {
   sens::ModelDynamics<sens::models::TwoBody> dynamics;
-  sens::backends::VariationalBackend variational;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyperdual;
-  sens::backends::FiniteDifferenceBackend finite_difference;
-  sens::backends::ComplexStepBackend complex_step;
+  const std::unique_ptr<sens::SensitivityBackend> variational_owner = sens::backends::variational::create();
+  const sens::SensitivityBackend& variational = *variational_owner;
+  const std::unique_ptr<sens::SensitivityBackend> dual_owner = sens::backends::dual::create();
+  const sens::SensitivityBackend& dual = *dual_owner;
+  const std::unique_ptr<sens::SensitivityBackend> hyperdual_owner = sens::backends::hyperdual::create();
+  const sens::SensitivityBackend& hyperdual = *hyperdual_owner;
+  const std::unique_ptr<sens::SensitivityBackend> finite_difference_owner = sens::backends::finite_difference::create();
+  const sens::SensitivityBackend& finite_difference = *finite_difference_owner;
+  const std::unique_ptr<sens::SensitivityBackend> complex_step_owner = sens::backends::complex_step::create();
+  const sens::SensitivityBackend& complex_step = *complex_step_owner;
   std::vector<double> x0 = seed_state();
 };
 

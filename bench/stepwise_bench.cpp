@@ -59,7 +59,9 @@ int main(int argc, char** argv) {
   p.tf = days * 86400.0;
   p.order = 0;
   p.integrator.rtol = p.integrator.atol = 1e-14;
-  sens::backends::VariationalBackend var;
+  const std::vector<double> mu = sens::default_parameters(model);
+  const auto var_owner = sens::backends::variational::create();
+  const sens::SensitivityBackend& var = *var_owner;
 
   // The mesh (t_j, h_j, x_j) of the state integration, as `parallel` records it.
   const int n = 6;
@@ -68,8 +70,9 @@ int main(int argc, char** argv) {
   {
     struct F {
       const sens::Dynamics& d;
-      void operator()(double t, const double* x, double* dx) const { d.rhs(t, x, nullptr, dx); }
-    } f{model};
+      const double* p;
+      void operator()(double t, const double* x, double* dx) const { d.rhs(t, x, nullptr, p, dx); }
+    } f{model, mu.data()};
     auto obs = [&](double tj, double hj, const double* xj, const double*) { rec.push(tj, hj, xj); };
     std::vector<double> x(p.x0);
     sens::Rk87Workspace<double> ws(n);
@@ -83,14 +86,14 @@ int main(int argc, char** argv) {
 
   volatile double sink = 0.0;
   for (int order : {1, 2}) {
-    const int ms = sens::stepwise::map_size(n, order);
+    const int ms = sens::map_size(n, order);
     std::vector<double> maps(static_cast<std::size_t>(steps) * ms), acc(ms), next(ms);
     const double t_map =
         median_seconds(repeat,
                        [&] {
                          for (long j = 0; j < steps; ++j)
                            sens::stepwise::step_map_cpu<6>(model, order, rec.t[j], rec.h[j], rec.x.data() + j * n,
-                                                           nullptr, maps.data() + j * ms);
+                                                           nullptr, mu.data(), maps.data() + j * ms);
                        }) /
         steps;
     auto fold = [&](auto compose) {
@@ -107,9 +110,9 @@ int main(int argc, char** argv) {
              steps;
     };
     const double t_entry =
-        fold([&](const double* b, const double* a, double* o) { sens::stepwise::compose_map(n, order, b, a, o); });
-    const double t_fixed = fold(
-        [&](const double* b, const double* a, double* o) { sens::stepwise::compose_map_fixed<6>(order, b, a, o); });
+        fold([&](const double* b, const double* a, double* o) { sens::compose_map(n, order, b, a, o); });
+    const double t_fixed =
+        fold([&](const double* b, const double* a, double* o) { sens::compose_map_fixed<6>(order, b, a, o); });
     const double work = t_map + t_fixed;
     std::printf("  order %d %-36s %9.3f us  (%.1f state steps)\n", order, "step map", 1e6 * t_map, t_map / t_state);
     std::printf("  order %d %-36s %9.3f us\n", order, "compose_map (entry functions)", 1e6 * t_entry);

@@ -59,17 +59,18 @@ std::pair<std::string, std::string> parse_key_value(const std::string& text, con
   return {trim(text.substr(0, eq)), trim(text.substr(eq + 1))};
 }
 
-Problem build_problem(Dynamics& d, const ProblemArgs& a) {
+Problem build_problem(const Dynamics& d, const ProblemArgs& a) {
+  Problem p;
+  p.params = default_parameters(d);
   for (const auto& kv : a.params) {
     const auto [key, value] = parse_key_value(kv, "--param");
-    d.set_parameter(key, parse_number(value, fmt::format("--param {}", key)));
+    set_parameter(p, d, key, parse_number(value, fmt::format("--param {}", key)));
   }
   if (!std::isfinite(a.tof))
     throw Error(ErrorKind::invalid_input,
                 fmt::format("--tof: expected a finite time of flight, but {} was given", a.tof));
   if (!std::isfinite(a.t0))
     throw Error(ErrorKind::invalid_input, fmt::format("--t0: expected a finite initial time, but {} was given", a.t0));
-  Problem p;
   p.order = a.order;
   p.t0 = a.t0;
   p.tf = a.t0 + a.tof;
@@ -116,11 +117,7 @@ Problem build_problem(Dynamics& d, const ProblemArgs& a) {
         throw Error(ErrorKind::invalid_input,
                     fmt::format("--elements: element '{}' is missing; give all of a, e, i, raan, argp, nu", k));
     }
-    double mu = 0.0;
-    const auto specs = d.parameter_specs();
-    const auto values = d.parameters();
-    for (std::size_t i = 0; i < specs.size(); ++i)
-      if (std::string_view(specs[i].name) == "mu") mu = values[i];
+    const double mu = p.params[static_cast<std::size_t>(parameter_index(d, "mu"))];
     const double deg = std::numbers::pi / 180.0;
     const OrbitalElements oe{el["a"], el["e"], el["i"] * deg, el["raan"] * deg, el["argp"] * deg, el["nu"] * deg};
     const auto x = elements_to_cartesian(oe, mu);

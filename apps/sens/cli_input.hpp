@@ -25,11 +25,10 @@ struct ProblemArgs {
   std::string rtol = "1e-14", atol = "1e-14";
   int order = 1;
   std::vector<std::string> params, options;
-  bool have_tof = false;
 };
 
-// Sets the model's parameters from --param, then builds the Problem (x0 from --state or
-// --elements, which needs a cartesian_mu model).
-Problem build_problem(Dynamics& dynamics, const ProblemArgs& args);
+// Builds the Problem: the model's parameters from their defaults and --param, x0 from --state or
+// --elements (which needs a cartesian_mu model).
+Problem build_problem(const Dynamics& dynamics, const ProblemArgs& args);
 
 }  // namespace sens::cli

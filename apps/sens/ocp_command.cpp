@@ -252,7 +252,7 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
   const ocp::OcpSolution sol = ocp::solve(problem, cmd.nodes, opt);
   const int n = sol.nodes, ns = sol.state_dim, nc = sol.control_dim;
   ocp::Discrepancy disc;
-  if (!sol.states.empty()) disc = ocp::discrepancy(*problem.dynamics, sol);
+  if (!sol.states.empty()) disc = ocp::discrepancy(problem, sol);
 
   const std::string label =
       cmd.problem == "shuttle" ? fmt::format("shuttle (heating limit {})", cmd.heating_limit) : cmd.problem;

@@ -97,9 +97,12 @@ int main(int argc, char** argv) {
   sens::ModelDynamics<sens::models::TwoBody> model(sens_bench_two_body_source, "sens::models::TwoBody");
   constexpr double deg = 3.14159265358979323846 / 180.0;
   const auto x0 = sens::elements_to_cartesian({8300.0, 0.49, 35 * deg, 20 * deg, 9 * deg, 0.0}, 398600.4418);
-  sens::backends::VariationalBackend var;
-  sens::backends::ParallelBackend par;
-  sens::backends::CudaBackend cuda;
+  const auto var_owner = sens::backends::variational::create();
+  const sens::SensitivityBackend& var = *var_owner;
+  const auto par_owner = sens::backends::parallel::create();
+  const sens::SensitivityBackend& par = *par_owner;
+  const auto cuda_owner = sens::backends::cuda::create();
+  const sens::SensitivityBackend& cuda = *cuda_owner;
   std::string why;
   if (with_cuda && !sens::backends::cuda::device_available(&why)) {
     std::fprintf(stderr, "sens_table45: no GPU (%s); the cuda columns are left empty\n", why.c_str());

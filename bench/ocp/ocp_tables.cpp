@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
           rec.converged = s.converged;
           rec.status = s.status;
           if (!s.states.empty()) {
-            const ocp::Discrepancy d = ocp::discrepancy(*problem.dynamics, s);
+            const ocp::Discrepancy d = ocp::discrepancy(problem, s);
             rec.mean = d.mean[0];
             rec.max = d.max[0];
           }

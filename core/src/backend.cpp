@@ -1,5 +1,7 @@
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -9,10 +11,18 @@
 SENS_BEGIN_NAMESPACE
 
 SensitivityBackend::~SensitivityBackend() = default;
+SensitivityBackend::SensitivityBackend(BackendInfo info) : m_info(std::move(info)) {}
 
-OptionValues::OptionValues(std::string_view backend, const std::vector<OptionSpec>& specs,
+bool SensitivityBackend::computes(int order) const noexcept {
+  return std::find(m_info.orders.begin(), m_info.orders.end(), order) != m_info.orders.end();
+}
+
+OptionValues::OptionValues(const SensitivityBackend& backend, const std::map<std::string, std::string>& given)
+    : OptionValues(backend.name(), backend.options(), given) {}
+
+OptionValues::OptionValues(std::string_view backend_name, const std::vector<OptionSpec>& specs,
                            const std::map<std::string, std::string>& given)
-    : m_backend(backend) {
+    : m_backend(backend_name) {
   for (const auto& s : specs) m_values[s.name] = s.default_value;
   for (const auto& [key, value] : given) {
     if (!m_values.count(key)) {

@@ -1,64 +1,69 @@
+#include <fmt/format.h>
+
+#include <cmath>
 #include <sens/dynamics.hpp>
+#include <sens/error.hpp>
+#include <sens/problem.hpp>
 #include <string>
 
 SENS_BEGIN_NAMESPACE
 
 Dynamics::~Dynamics() = default;
 
-RhsDerivatives rhs_derivatives(const Dynamics& d, double t, std::span<const double> x, std::span<const double> u,
-                               int order) {
-  const int n = d.state_dim();
-  const int m = d.control_dim();
-  if (static_cast<int>(x.size()) != n || static_cast<int>(u.size()) != m) {
-    throw Error(ErrorKind::invalid_input, "rhs_derivatives: model '" + std::string(d.name()) + "' expects " +
-                                              std::to_string(n) + " state and " + std::to_string(m) +
-                                              " control values, but " + std::to_string(x.size()) + " and " +
-                                              std::to_string(u.size()) + " were given");
+std::vector<double> default_parameters(const Dynamics& d) {
+  std::vector<double> p;
+  for (const ParamSpec& s : d.parameter_specs()) p.push_back(s.default_value);
+  return p;
+}
+
+int parameter_index(const Dynamics& d, std::string_view name) {
+  const auto specs = d.parameter_specs();
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (name == specs[i].name) return static_cast<int>(i);
+  std::string accepted;
+  for (const ParamSpec& s : specs) accepted += (accepted.empty() ? "" : ", ") + std::string(s.name);
+  throw Error(ErrorKind::not_found, fmt::format("model '{}' has no parameter '{}'; its parameters are: {}", d.name(),
+                                                name, accepted.empty() ? std::string("(none)") : accepted));
+}
+
+namespace {
+// "[0, 0.5]", "(0, inf)", ...
+std::string range_text(const ParamRange& r) {
+  constexpr double big = 1.7976931348623157e308;
+  const std::string lo = r.min <= -big ? "-inf" : fmt::format("{}", r.min);
+  const std::string hi = r.max >= big ? "inf" : fmt::format("{}", r.max);
+  return fmt::format("{}{}, {}{}", r.min_open || r.min <= -big ? "(" : "[", lo, hi,
+                     r.max_open || r.max >= big ? ")" : "]");
+}
+}  // namespace
+
+void check_parameter(const Dynamics& d, int index, double value) {
+  const ParamSpec& s = d.parameter_specs()[static_cast<std::size_t>(index)];
+  const ParamRange& r = s.range;
+  const bool above = r.min_open ? value > r.min : value >= r.min;
+  const bool below = r.max_open ? value < r.max : value <= r.max;
+  if (!std::isfinite(value) || !above || !below) {
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("parameter '{}' of model '{}' must be a finite number in the {} range, but a value of {} "
+                            "was given",
+                            s.name, d.name(), range_text(r), value));
   }
-  if (order < 0 || order > 2) {
-    throw Error(ErrorKind::invalid_input, "rhs_derivatives: order must be in the [0, 2] range, but a value of " +
-                                              std::to_string(order) + " was given");
+}
+
+void set_parameter(Problem& p, const Dynamics& d, std::string_view name, double value) {
+  const int i = parameter_index(d, name);
+  check_parameter(d, i, value);
+  if (p.params.empty()) p.params = default_parameters(d);
+  if (p.params.size() != d.parameter_specs().size()) {
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("the problem carries {} parameter values, but model '{}' has {} parameters",
+                            p.params.size(), d.name(), d.parameter_specs().size()));
   }
-  RhsDerivatives out;
-  out.f.assign(n, 0.0);
-  if (order == 0) {
-    d.rhs(t, x.data(), u.data(), out.f.data());
-    return out;
-  }
-  const int w = n + m;
-  out.fx.assign(static_cast<std::size_t>(n) * n, 0.0);
-  out.fu.assign(static_cast<std::size_t>(n) * m, 0.0);
-  if (order == 1) {
-    dispatch_width(w, [&](auto width) {
-      constexpr int W = decltype(width)::value;
-      Dual<W> z[W];
-      for (int j = 0; j < w; ++j) z[j] = Dual<W>::variable(j < n ? x[j] : u[j - n], j);
-      Dual<W> f[W];
-      d.rhs(t, z, z + n, f);
-      for (int i = 0; i < n; ++i) {
-        out.f[i] = f[i].v;
-        for (int j = 0; j < n; ++j) out.fx[i * n + j] = f[i].d[j];
-        for (int j = n; j < W; ++j) out.fu[i * m + j - n] = f[i].d[j];
-      }
-    });
-    return out;
-  }
-  out.fzz.assign(static_cast<std::size_t>(n) * w * w, 0.0);
-  dispatch_width(w, [&](auto width) {
-    constexpr int W = decltype(width)::value;
-    HyperDual<W> z[W];
-    for (int j = 0; j < w; ++j) z[j] = HyperDual<W>::variable(j < n ? x[j] : u[j - n], j);
-    HyperDual<W> f[W];
-    d.rhs(t, z, z + n, f);
-    for (int i = 0; i < n; ++i) {
-      out.f[i] = f[i].v;
-      for (int j = 0; j < n; ++j) out.fx[i * n + j] = f[i].g[j];
-      for (int j = n; j < W; ++j) out.fu[i * m + j - n] = f[i].g[j];
-      for (int j = 0; j < w; ++j)
-        for (int k = 0; k < w; ++k) out.fzz[(static_cast<std::size_t>(i) * w + j) * w + k] = f[i].hess(j, k);
-    }
-  });
-  return out;
+  p.params[static_cast<std::size_t>(i)] = value;
+}
+
+std::vector<double> parameter_values(const Dynamics& d, const Problem& p) {
+  return p.params.empty() ? default_parameters(d) : p.params;
 }
 
 SENS_END_NAMESPACE

@@ -1,14 +1,17 @@
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
+#include <span>
 
 SENS_BEGIN_NAMESPACE
 
 namespace {
+
 void check_finite(const std::vector<double>& v, const char* what) {
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i])) {
@@ -17,6 +20,55 @@ void check_finite(const std::vector<double>& v, const char* what) {
     }
   }
 }
+
+// The entry of a flat row-major array of the given extents, as "[i][j][k]".
+std::string entry_name(std::size_t flat, std::span<const std::size_t> extents) {
+  std::vector<std::size_t> idx(extents.size());
+  for (std::size_t d = extents.size(); d-- > 0;) {
+    idx[d] = flat % extents[d];
+    flat /= extents[d];
+  }
+  std::string s;
+  for (std::size_t i : idx) s += fmt::format("[{}]", i);
+  return s;
+}
+
+// What a backend returned: the sizes its dimension and order imply, finite values throughout.
+void check_result(const SensitivityBackend& b, const Dynamics& d, const Problem& p, const Result& r) {
+  const auto n = static_cast<std::size_t>(d.state_dim());
+  const auto m = static_cast<std::size_t>(d.control_dim());
+  struct Part {
+    const char* name;
+    const std::vector<double>& values;
+    std::vector<std::size_t> extents;
+  };
+  std::vector<Part> parts = {{"xf", r.xf, {n}}};
+  if (p.order >= 1) {
+    parts.push_back({"stm", r.stm, {n, n}});
+    if (m > 0) parts.push_back({"dxf_du", r.dxf_du, {n, m}});
+  }
+  if (p.order >= 2) parts.push_back({"stt", r.stt, {n, n, n}});
+  for (const Part& part : parts) {
+    std::size_t expected = 1;
+    for (std::size_t e : part.extents) expected *= e;
+    if (part.values.size() != expected) {
+      throw Error(ErrorKind::plugin,
+                  fmt::format("backend '{}' returned {} values of {} for model '{}' at order {}, but {} were expected "
+                              "({}); the backend is broken",
+                              b.name(), part.values.size(), part.name, d.name(), p.order, expected,
+                              fmt::join(part.extents, " x ")));
+    }
+    for (std::size_t i = 0; i < expected; ++i) {
+      if (!std::isfinite(part.values[i])) {
+        throw Error(
+            ErrorKind::integration,
+            fmt::format("{}: the propagation from t = {:.17g} to tf = {:.17g} gave a non-finite {} entry {} = {}",
+                        b.name(), p.t0, p.tf, part.name, entry_name(i, part.extents), part.values[i]));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void validate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) {
@@ -36,6 +88,16 @@ void validate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) 
   }
   check_finite(p.x0, "initial state");
   check_finite(p.u, "control");
+  const auto specs = d.parameter_specs();
+  if (!p.params.empty()) {
+    if (p.params.size() != specs.size()) {
+      throw Error(ErrorKind::invalid_input,
+                  fmt::format("model '{}' has {} parameters, but {} parameter values were given (leave them empty "
+                              "for the defaults)",
+                              d.name(), specs.size(), p.params.size()));
+    }
+    for (std::size_t i = 0; i < specs.size(); ++i) check_parameter(d, static_cast<int>(i), p.params[i]);
+  }
   if (!std::isfinite(p.t0))
     throw Error(ErrorKind::invalid_input, fmt::format("t0 must be finite, but a value of {} was given", p.t0));
   if (!std::isfinite(p.tf))
@@ -58,18 +120,25 @@ void validate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) 
   if (p.order < 0 || p.order > 2) {
     throw Error(ErrorKind::invalid_input, fmt::format("order must be 0, 1 or 2, but a value of {} was given", p.order));
   }
-  const auto orders = b.orders();
-  if (std::find(orders.begin(), orders.end(), p.order) == orders.end()) {
+  if (!b.computes(p.order)) {
     throw Error(ErrorKind::unsupported, fmt::format("backend '{}' does not compute order {}; it supports order {}",
-                                                    b.name(), p.order, fmt::join(orders, ", ")));
+                                                    b.name(), p.order, fmt::join(b.orders(), ", ")));
   }
 }
 
 Result propagate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) {
   validate(d, b, p);
   const auto start = std::chrono::steady_clock::now();
-  Result r = b.propagate(d, p);
+  Result r;
+  if (p.params.empty() && !d.parameter_specs().empty()) {
+    Problem q = p;
+    q.params = default_parameters(d);
+    r = b.run(d, q);
+  } else {
+    r = b.run(d, p);
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  check_result(b, d, p, r);
   return r;
 }
 
@@ -86,8 +155,8 @@ std::string describe_failure(const IntegrationStats& s, double t0, double tf) {
           s.rejected_steps, s.t_end, t0, tf);
     case IntegrationStatus::non_finite:
       return fmt::format(
-          "the right-hand side became non-finite (NaN or infinity) at t = {:.17g} while integrating from {:.17g} to "
-          "{:.17g}",
+          "the right-hand side or the sensitivities became non-finite (NaN or infinity) at t = {:.17g} while "
+          "integrating from {:.17g} to {:.17g}",
           s.t_end, t0, tf);
   }
   return "unknown integration status";

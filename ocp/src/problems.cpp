@@ -12,13 +12,8 @@ namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
 
-double parameter(const Dynamics& d, std::string_view name) {
-  const auto specs = d.parameter_specs();
-  const auto values = d.parameters();
-  for (std::size_t k = 0; k < specs.size(); ++k)
-    if (name == specs[k].name) return values[k];
-  throw Error(ErrorKind::not_found,
-              "model '" + std::string(d.name()) + "' has no parameter '" + std::string(name) + "'");
+double default_parameter(const Dynamics& d, std::string_view name) {
+  return d.parameter_specs()[static_cast<std::size_t>(parameter_index(d, name))].default_value;
 }
 
 int output_index(const Dynamics& d, std::string_view name) {
@@ -73,6 +68,7 @@ OcpProblem shuttle_problem(std::shared_ptr<const Dynamics> dyn, bool heating_lim
     u[1] = -60 * deg;
   };
   p.guess.tf = 2000.0;
+  p.params = default_parameters(*dyn);
   p.dynamics = std::move(dyn);
   return p;
 }
@@ -80,7 +76,7 @@ OcpProblem shuttle_problem(std::shared_ptr<const Dynamics> dyn, bool heating_lim
 OcpProblem orbit_raising_problem(std::shared_ptr<const Dynamics> dyn) {
   expect_dims(*dyn, 4, 1);
   const double inf = std::numeric_limits<double>::infinity();
-  const double mu = parameter(*dyn, "mu");
+  const double mu = default_parameter(*dyn, "mu");
   OcpProblem p;
   p.name = "orbit_raising";
   p.x_lo = {0.5, -10.0, -10.0, -10.0};
@@ -107,6 +103,7 @@ OcpProblem orbit_raising_problem(std::shared_ptr<const Dynamics> dyn) {
   };
   p.guess.control = [](double, double* u) { u[0] = 0.0; };
   p.guess.tf = 20.0;
+  p.params = default_parameters(*dyn);
   p.dynamics = std::move(dyn);
   return p;
 }

@@ -36,7 +36,9 @@ void OcpSolution::control_at(double time, double* u) const {
   m_control_interp.evaluate(tau_of(time), m_control_nodes, control_dim, control_dim, u);
 }
 
-Discrepancy discrepancy(const Dynamics& dynamics, const OcpSolution& sol, double tol) {
+Discrepancy discrepancy(const OcpProblem& problem, const OcpSolution& sol, double tol) {
+  const Dynamics& dynamics = *problem.dynamics;
+  const std::vector<double> params = problem.params.empty() ? default_parameters(dynamics) : problem.params;
   const int ns = sol.state_dim, nc = sol.control_dim, n = sol.nodes;
   Discrepancy out;
   out.mean.assign(ns, 0.0);
@@ -46,7 +48,7 @@ Discrepancy discrepancy(const Dynamics& dynamics, const OcpSolution& sol, double
   std::copy(x.begin(), x.end(), out.propagated.begin());
   auto f = [&](double t, const double* xs, double* dxdt) {
     sol.control_at(t, u.data());
-    dynamics.rhs(t, xs, u.data(), dxdt);
+    dynamics.rhs(t, xs, u.data(), params.data(), dxdt);
   };
   IntegratorOptions opt;
   opt.rtol = tol;

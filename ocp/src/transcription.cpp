@@ -2,6 +2,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <sens/diff/pointwise.hpp>
+#include <sens/diff/stencils.hpp>
 #include <sens/error.hpp>
 #include <sens/ocp/transcription.hpp>
 #include <string>
@@ -78,6 +80,12 @@ void validate(const OcpProblem& p) {
   if (p.lagrange_output >= no) fail("running cost on output " + std::to_string(p.lagrange_output) + " out of range");
   if (!p.mayer && p.lagrange_output < 0) fail("no cost: give a Mayer term or a running-cost output");
   if (!p.guess.state || !p.guess.control) fail("no initial guess");
+  if (!p.params.empty()) {
+    if (p.params.size() != p.dynamics->parameter_specs().size())
+      fail("params has " + std::to_string(p.params.size()) + " values, but the model has " +
+           std::to_string(p.dynamics->parameter_specs().size()) + " parameters");
+    for (std::size_t k = 0; k < p.params.size(); ++k) check_parameter(*p.dynamics, static_cast<int>(k), p.params[k]);
+  }
 }
 
 Transcription::Transcription(OcpProblem problem, int nodes, JacobianScheme scheme)
@@ -87,6 +95,7 @@ Transcription::Transcription(OcpProblem problem, int nodes, JacobianScheme schem
                 "the number of nodes must be >= 3, but a value of " + std::to_string(nodes) + " was given");
   }
   validate(m_p);
+  if (m_p.params.empty()) m_p.params = default_parameters(*m_p.dynamics);
   m_n = nodes;
   m_ns = m_p.dynamics->state_dim();
   m_nc = m_p.dynamics->control_dim();
@@ -101,7 +110,7 @@ Transcription::Transcription(OcpProblem problem, int nodes, JacobianScheme schem
   m_lgr = flipped_radau(m_n);
   m_q.assign(m_nq, 0.0);
   m_dq.assign(static_cast<std::size_t>(m_nq) * m_w, 0.0);
-  m_d2q.assign(static_cast<std::size_t>(m_nq) * m_w * (m_w + 1) / 2, 0.0);
+  m_d2q.assign(static_cast<std::size_t>(m_nq) * m_w * m_w, 0.0);
 
   // ---- Jacobian pattern (built once) ----
   auto add = [&](int r, int c) {
@@ -195,10 +204,10 @@ void Transcription::bounds(double* z_lo, double* z_hi, double* g_lo, double* g_h
 // q = ( f (ns) | selected path outputs (ng) | running-cost output (nl) ) at one node.
 template <class S>
 void Transcription::node_eval(double t, const S* zi, S* q) const {
-  m_p.dynamics->rhs(t, zi, zi + m_ns, q);
+  m_p.dynamics->rhs(t, zi, zi + m_ns, m_p.params.data(), q);
   if (m_ng + m_nl == 0) return;
   std::array<S, max_outputs> y{};
-  m_p.dynamics->outputs(t, zi, zi + m_ns, y.data());
+  m_p.dynamics->outputs(t, zi, zi + m_ns, m_p.params.data(), y.data());
   for (int k = 0; k < m_ng; ++k) q[m_ns + k] = y[m_p.path[k].output];
   if (m_nl) q[m_ns + m_ng] = y[m_p.lagrange_output];
 }
@@ -312,88 +321,40 @@ double Transcription::typical(int var) const {
 
 void Transcription::node_jacobian(double t, const double* zi, double* q, double* dq) const {
   const int w = m_w, nq = m_nq;
+  auto f = [&](const auto* z, auto* out) { node_eval(t, z, out); };
   switch (m_scheme) {
-    case JacobianScheme::dual: {
-      // Eq. 42: one evaluation in Dual<w>, seeded with the identity on (X_i, U_i).
-      dispatch_width(w, [&](auto width) {
-        constexpr int W = decltype(width)::value;
-        std::array<Dual<W>, W> z{};
-        for (int k = 0; k < W; ++k) z[k] = Dual<W>::variable(zi[k], k);
-        std::array<Dual<W>, W + max_outputs> out{};
-        node_eval(t, z.data(), out.data());
-        for (int r = 0; r < nq; ++r) {
-          q[r] = out[r].v;
-          for (int k = 0; k < W; ++k) dq[r * W + k] = out[r].d[k];
-        }
-      });
+    case JacobianScheme::dual:  // Eq. 42: one evaluation in Dual<w>, seeded with the identity on (X_i, U_i)
+      diff::dual_jacobian(f, w, nq, zi, q, dq);
       return;
-    }
     case JacobianScheme::complex_step: {
       // f(z + i h e_k) = f(z) + i h f'(z) e_k + O(h^2): Im / h is f' without cancellation.
-      std::array<std::complex<double>, SENS_MAX_WIDTH> z{};
-      std::array<std::complex<double>, SENS_MAX_WIDTH + max_outputs> out{};
-      for (int k = 0; k < w; ++k) z[k] = zi[k];
-      node_eval(t, zi, q);
-      for (int k = 0; k < w; ++k) {
-        const double h = 1e-30 * std::max(std::fabs(zi[k]), typical(k));
-        z[k] = std::complex<double>(zi[k], h);
-        node_eval(t, z.data(), out.data());
-        for (int r = 0; r < nq; ++r) dq[r * w + k] = out[r].imag() / h;
-        z[k] = zi[k];
-      }
+      std::array<double, SENS_MAX_WIDTH> h{};
+      for (int k = 0; k < w; ++k) h[k] = 1e-30 * std::max(std::fabs(zi[k]), typical(k));
+      diff::complex_step_jacobian(f, w, nq, zi, h.data(), q, dq);
       return;
     }
     case JacobianScheme::cd3:
     case JacobianScheme::cd5:
     case JacobianScheme::cd7: {
-      // Central differences of 2, 4 and 6 evaluations; the step balances truncation (h^p) and
-      // rounding (eps / h): h = eps^(1/(p+1)) * max(|z_k|, 1), p = 2, 4, 6. (A box-range scale
-      // would make the steps of loosely bounded variables far too large.)
-      static constexpr double c3[] = {1.0 / 2.0};
-      static constexpr double c5[] = {8.0 / 12.0, -1.0 / 12.0};
-      static constexpr double c7[] = {45.0 / 60.0, -9.0 / 60.0, 1.0 / 60.0};
-      const double* coef = m_scheme == JacobianScheme::cd3 ? c3 : m_scheme == JacobianScheme::cd5 ? c5 : c7;
-      const int half = m_scheme == JacobianScheme::cd3 ? 1 : m_scheme == JacobianScheme::cd5 ? 2 : 3;
-      const double eps = std::numeric_limits<double>::epsilon();
-      const double rel = std::pow(eps, 1.0 / (2.0 * half + 1.0));
-      std::array<double, SENS_MAX_WIDTH> z{};
-      std::array<double, SENS_MAX_WIDTH + max_outputs> fp{}, fm{};
-      for (int k = 0; k < w; ++k) z[k] = zi[k];
+      // The step balances truncation (h^p) and rounding (eps / h): h = eps^(1/(p+1)) * max(|z_k|, 1),
+      // p = 2, 4, 6 (diff::default_relative_step). A box-range scale would make the steps of loosely
+      // bounded variables far too large.
+      const diff::CentralStencil& st = diff::central_stencil(m_scheme == JacobianScheme::cd3   ? 3
+                                                             : m_scheme == JacobianScheme::cd5 ? 5
+                                                                                               : 7);
+      const double rel = diff::default_relative_step(st, 1);
+      std::array<double, SENS_MAX_WIDTH> h{};
+      for (int k = 0; k < w; ++k) h[k] = diff::representable_step(zi[k], rel * std::max(std::fabs(zi[k]), 1.0));
       node_eval(t, zi, q);
-      for (int k = 0; k < w; ++k) {
-        const double h0 = rel * std::max(std::fabs(zi[k]), 1.0);
-        const double h = (zi[k] + h0) - zi[k];  // a step that is exact in floating point
-        for (int r = 0; r < nq; ++r) dq[r * w + k] = 0.0;
-        for (int m = 1; m <= half; ++m) {
-          z[k] = zi[k] + m * h;
-          node_eval(t, z.data(), fp.data());
-          z[k] = zi[k] - m * h;
-          node_eval(t, z.data(), fm.data());
-          for (int r = 0; r < nq; ++r) dq[r * w + k] += coef[m - 1] * (fp[r] - fm[r]);
-        }
-        for (int r = 0; r < nq; ++r) dq[r * w + k] /= h;
-        z[k] = zi[k];
-      }
+      diff::central_jacobian(f, st, w, nq, zi, h.data(), dq);
       return;
     }
   }
 }
 
 void Transcription::node_hessian(double t, const double* zi, double* q, double* dq, double* d2q) const {
-  const int nq = m_nq;
-  dispatch_width(m_w, [&](auto width) {
-    constexpr int W = decltype(width)::value;
-    constexpr int H = W * (W + 1) / 2;
-    std::array<HyperDual<W>, W> z{};
-    for (int k = 0; k < W; ++k) z[k] = HyperDual<W>::variable(zi[k], k);
-    std::array<HyperDual<W>, W + max_outputs> out{};
-    node_eval(t, z.data(), out.data());
-    for (int r = 0; r < nq; ++r) {
-      q[r] = out[r].v;
-      for (int k = 0; k < W; ++k) dq[r * W + k] = out[r].g[k];
-      for (int k = 0; k < H; ++k) d2q[r * H + k] = out[r].h[k];
-    }
-  });
+  auto f = [&](const auto* z, auto* out) { node_eval(t, z, out); };
+  diff::hyperdual_hessian(f, m_w, m_nq, zi, q, dq, d2q);
 }
 
 void Transcription::jacobian_values(const double* z, double* values) const {
@@ -429,7 +390,6 @@ void Transcription::hessian_values(const double* z, double sigma, const double* 
   const double tf = final_time(z);
   const double kt = 0.5 * (tf - m_p.t0);
   const int w = m_w;
-  const int H = w * (w + 1) / 2;
   const int l = m_ns + m_ng;
   std::vector<double> coef(m_nq), coef_tf(m_nq);
   for (int i = 1; i <= m_n; ++i) {
@@ -451,9 +411,8 @@ void Transcription::hessian_values(const double* z, double sigma, const double* 
     int e = 0;
     for (int r = 0; r < w; ++r)
       for (int c = 0; c <= r; ++c, ++e) {
-        const int si = sym_index(c, r, w);
         double sum = 0.0;
-        for (int k = 0; k < m_nq; ++k) sum += coef[k] * m_d2q[k * H + si];
+        for (int k = 0; k < m_nq; ++k) sum += coef[k] * m_d2q[(static_cast<std::size_t>(k) * w + c) * w + r];
         hv[e] = sum;
       }
     if (m_free_tf) {

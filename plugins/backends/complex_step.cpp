@@ -1,5 +1,4 @@
 #include <sens/backends/complex_step.hpp>
 #include <sens/plugin/define.hpp>
 
-SENS_DEFINE_BACKEND_PLUGIN(sens::backends::ComplexStepBackend, "complex-step",
-                           "complex-step derivatives of the whole propagation (first order)")
+SENS_DEFINE_BACKEND_PLUGIN(sens::backends::complex_step)

@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "owned_backend.hpp"
+
 namespace sens_test {
 
 using Vec = std::vector<double>;
@@ -88,11 +90,11 @@ inline const std::vector<std::string>& model_names() {
 // ---- backends -----------------------------------------------------------------------------------
 
 inline const sens::SensitivityBackend& backend_of(const std::string& name) {
-  static const sens::backends::VariationalBackend variational;
-  static const sens::backends::DualBackend dual;
-  static const sens::backends::HyperDualBackend hyperdual;
-  static const sens::backends::FiniteDifferenceBackend finite_difference;
-  static const sens::backends::ComplexStepBackend complex_step;
+  static const sens_test::OwnedBackend variational{sens::backends::variational::create()};
+  static const sens_test::OwnedBackend dual{sens::backends::dual::create()};
+  static const sens_test::OwnedBackend hyperdual{sens::backends::hyperdual::create()};
+  static const sens_test::OwnedBackend finite_difference{sens::backends::finite_difference::create()};
+  static const sens_test::OwnedBackend complex_step{sens::backends::complex_step::create()};
   if (name == "dual") return dual;
   if (name == "hyperdual") return hyperdual;
   if (name == "finite-difference") return finite_difference;
@@ -139,7 +141,8 @@ inline sens::Result run(const ModelCase& mc, const std::string& backend, const O
 
 // Plain-double state propagation with the adaptive RK8(7)13M driver, controls u held constant.
 inline Vec integrate_double(const sens::Dynamics& d, Vec x, const Vec& u, double tf, double tol) {
-  auto f = [&](double t, const double* y, double* dy) { d.rhs(t, y, u.empty() ? nullptr : u.data(), dy); };
+  const Vec p = sens::default_parameters(d);
+  auto f = [&](double t, const double* y, double* dy) { d.rhs(t, y, u.empty() ? nullptr : u.data(), p.data(), dy); };
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = tol;
   sens::Rk87Workspace<double> ws;

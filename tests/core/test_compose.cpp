@@ -5,10 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
-#include <sens/sensitivity/compose.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "compose_oracle.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 set(SENS_ENGINE_BAD_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/bad_plugins")
 set(sens_engine_bad_plugins)
 # `decay` is the exception: a valid model with a generic state, for the command-line tests.
-foreach(bad abi999 abi2_short noentry createfails badkind incomplete decay)
+foreach(bad abi999 abi_next_short noentry createfails badkind incomplete decay)
   set(target sens_test_bad_plugin_${bad})
   add_library(${target} MODULE bad_plugins/${bad}.cpp)
   if(bad STREQUAL "decay")
@@ -21,7 +21,7 @@ foreach(bad abi999 abi2_short noentry createfails badkind incomplete decay)
   else()
     # Only the C entry struct: no link to sens_core, as a foreign plugin would be.
     target_link_libraries(${target} PRIVATE sens_flags)
-    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/core/include ${SENS_GENERATED_INCLUDE_DIR})
   endif()
   set_target_properties(${target} PROPERTIES
     PREFIX ""
@@ -44,7 +44,7 @@ list(APPEND sens_engine_bad_plugins sens_test_bad_plugin_skewed)
 get_property(sens_engine_plugin_targets GLOBAL PROPERTY SENS_PLUGIN_TARGETS)
 
 sens_add_test(test_engine_plugins SOURCES test_plugins.cpp)
-sens_add_test(test_engine_validation SOURCES test_validation.cpp LIBRARIES sens_backend_impl_variational)
+sens_add_test(test_engine_validation SOURCES test_validation.cpp LIBRARIES sens_backend_impl_variational sens_backend_impl_dual)
 sens_add_test(test_engine_elements SOURCES test_elements.cpp)
 sens_add_test(test_engine_cli SOURCES test_cli.cpp LIBRARIES sens_backend_impl_variational nlohmann_json::nlohmann_json)
 sens_add_test(test_readme_example SOURCES test_readme_example.cpp LIBRARIES sens_backend_impl_variational)

@@ -61,7 +61,7 @@ TEST(PluginLoading, LoadsModelAndBackendByName) {
   EXPECT_EQ(d->control_dim(), 0);
   ASSERT_EQ(d->parameter_specs().size(), 1u);
   EXPECT_STREQ(d->parameter_specs()[0].name, "mu");
-  EXPECT_EQ(d->parameters()[0], mu_earth);
+  EXPECT_EQ(d->parameter_specs()[0].default_value, mu_earth);
   EXPECT_EQ(b->name(), "variational");
   EXPECT_EQ(b->orders(), (std::vector<int>{0, 1, 2}));
   EXPECT_TRUE(b->exact());
@@ -166,14 +166,15 @@ TEST(PluginLoading, ObjectsKeepTheirLibraryAlive) {
   EXPECT_TRUE(library_is_loaded(model_plugin("two_body")));
   EXPECT_TRUE(library_is_loaded(backend_plugin("variational")));
   double x[6] = {7000, 0, 0, 0, 7.5, 0}, f[6] = {};
-  d->rhs(0.0, x, nullptr, f);
+  const double mu[] = {mu_earth};
+  d->rhs(0.0, x, nullptr, mu, f);
   EXPECT_DOUBLE_EQ(f[3], -mu_earth / (7000.0 * 7000.0));
   expect_quarter_orbit(*d, *b);
 
   // Two objects from the same file: destroying one leaves the other usable.
   auto d2 = build_registry().load_model("two_body");
   d.reset();
-  d2->rhs(0.0, x, nullptr, f);
+  d2->rhs(0.0, x, nullptr, mu, f);
   EXPECT_DOUBLE_EQ(f[3], -mu_earth / (7000.0 * 7000.0));
   EXPECT_TRUE(library_is_loaded(model_plugin("two_body")));
 }
@@ -193,7 +194,8 @@ TEST(PluginLoading, TheLibraryIsUnloadedAfterItsLastObject) {
   EXPECT_TRUE(library_is_loaded(path));
   const double x = 2.0;
   double f = 0.0;
-  d->rhs(0.0, &x, nullptr, &f);
+  const std::vector<double> k = default_parameters(*d);
+  d->rhs(0.0, &x, nullptr, k.data(), &f);
   EXPECT_EQ(f, -1.0);  // -k x with k = 0.5
   d.reset();
   EXPECT_FALSE(library_is_loaded(path));
@@ -211,10 +213,10 @@ TEST(PluginLoading, AnErrorThrownInsideAPluginIsASensErrorInTheHost) {
   p.tf = 10;
   p.options["bogus"] = "1";
   // Thrown by the backend's code in the plugin, caught here by type.
-  expect_error([&] { (void)b->propagate(*d, p); }, ErrorKind::not_found,
+  expect_error([&] { (void)propagate(*d, *b, p); }, ErrorKind::not_found,
                "backend 'variational' has no option 'bogus'; its options are: rhs");
-  // And by the model's code in the other plugin.
-  expect_error([&] { d->set_parameter("nu", 1.0); }, ErrorKind::not_found,
+  // A parameter name is checked against the model's own list.
+  expect_error([&] { set_parameter(p, *d, "nu", 1.0); }, ErrorKind::not_found,
                "model 'two_body' has no parameter 'nu'; its parameters are: mu");
 }
 
@@ -317,11 +319,11 @@ TEST(PluginErrors, AnotherAbiVersion) {
                            p, SENS_ABI_VERSION));
   // An entry of another version whose symbol is only the version field: nothing beyond it may be
   // read (AddressSanitizer would report the overread).
-  const auto q = bad_plugin("abi2_short").string();
+  const auto q = bad_plugin("abi_next_short").string();
   expect_error([&] { (void)inspect_plugin(q); }, ErrorKind::plugin,
-               fmt::format("plugin '{}' was built for sens plugin ABI version 2, but this sens uses version {}; "
+               fmt::format("plugin '{}' was built for sens plugin ABI version {}, but this sens uses version {}; "
                            "rebuild the plugin",
-                           q, SENS_ABI_VERSION));
+                           q, SENS_ABI_VERSION + 1, SENS_ABI_VERSION));
 }
 
 TEST(PluginErrors, UnknownKindAndIncompleteEntry) {

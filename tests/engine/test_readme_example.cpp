@@ -33,15 +33,15 @@ namespace {
 
 TEST(ReadmeExample, OscillatorStmMatchesTheClosedForm) {
   // README-USAGE-BEGIN
-  sens::ModelDynamics<Oscillator> model;
-  model.set_parameter("k", 4.0);
-  const sens::backends::VariationalBackend backend;
+  const sens::ModelDynamics<Oscillator> model;
+  const auto backend = sens::backends::variational::create();
 
   sens::Problem problem;
   problem.x0 = {1.0, 0.5};
   problem.tf = 1.3;
   problem.order = 1;
-  const sens::Result result = sens::propagate(model, backend, problem);
+  sens::set_parameter(problem, model, "k", 4.0);  // the others keep their defaults
+  const sens::Result result = sens::propagate(model, *backend, problem);
   // result.xf: the final state; result.stm[i * n + j] = d xf_i / d x0_j
   // README-USAGE-END
 
@@ -58,7 +58,7 @@ TEST(ReadmeExample, OscillatorStmMatchesTheClosedForm) {
 
   // Order 2: a linear system has a zero STT.
   problem.order = 2;
-  const sens::Result second = sens::propagate(model, backend, problem);
+  const sens::Result second = sens::propagate(model, *backend, problem);
   ASSERT_EQ(second.stt.size(), 8u);
   for (double v : second.stt) EXPECT_EQ(v, 0.0);
 }

@@ -4,17 +4,23 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sens/backend.hpp>
+#include <sens/backends/dual.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
+#include <sens/models/cr3bp.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens/models/two_body_j2.hpp>
 #include <string>
+#include <thread>
 
 #include "engine_test_support.hpp"
+#include "owned_backend.hpp"
 
 namespace {
 
@@ -67,18 +73,15 @@ struct NanEverywhere {
 // A backend that computes order 1 only and counts its calls (to see that validation comes first).
 class FirstOrderOnly final : public SensitivityBackend {
  public:
-  std::string_view name() const override { return "first_order_only"; }
-  std::string_view description() const override { return "test stand-in"; }
-  std::vector<int> orders() const override { return {1}; }
-  bool exact() const override { return true; }
-  bool control_sensitivities() const override { return false; }
-  std::vector<OptionSpec> options() const override { return {}; }
-  Result propagate(const Dynamics& d, const Problem& p) const override {
+  FirstOrderOnly() : SensitivityBackend({"first_order_only", "test stand-in", {1}, true, {}}) {}
+  Result run(const Dynamics& d, const Problem& p) const override {
     ++calls;
     Result r;
     r.n = d.state_dim();
     r.order = p.order;
     r.xf = p.x0;
+    r.stm.assign(static_cast<std::size_t>(r.n) * r.n, 0.0);
+    for (int i = 0; i < r.n; ++i) r.stm[static_cast<std::size_t>(i) * r.n + i] = 1.0;
     return r;
   }
   mutable int calls = 0;
@@ -88,7 +91,7 @@ const ModelDynamics<models::TwoBody>& two_body() {
   static const ModelDynamics<models::TwoBody> d;
   return d;
 }
-const backends::VariationalBackend variational;
+const sens_test::OwnedBackend variational{sens::backends::variational::create()};
 
 constexpr double mu_earth = 398600.4418;
 
@@ -206,7 +209,7 @@ TEST(EngineValidation, UnknownBackendOptionListsTheAcceptedOnes) {
   expect_error([&] { (void)sens::propagate(two_body(), variational, p); }, ErrorKind::not_found,
                "backend 'variational' has no option 'bogus'; its options are: rhs");
   const FirstOrderOnly first;
-  expect_error([&] { OptionValues("first_order_only", first.options(), p.options); }, ErrorKind::not_found,
+  expect_error([&] { OptionValues(first, p.options); }, ErrorKind::not_found,
                "backend 'first_order_only' has no option 'bogus'; its options are: (none)");
 }
 
@@ -235,13 +238,79 @@ TEST(EngineValidation, BadOptionValues) {
 }
 
 TEST(EngineValidation, BadParameter) {
-  ModelDynamics<models::TwoBody> d;
-  expect_error([&] { d.set_parameter("nu", 1.0); }, ErrorKind::not_found,
+  const ModelDynamics<models::TwoBody> d;
+  Problem p = leo_problem();
+  expect_error([&] { set_parameter(p, d, "nu", 1.0); }, ErrorKind::not_found,
                "model 'two_body' has no parameter 'nu'; its parameters are: mu");
-  EXPECT_THROW(d.set_parameter("mu", nan_v), Error);
-  EXPECT_EQ(d.parameters()[0], mu_earth);
-  d.set_parameter("mu", 1.0);
-  EXPECT_EQ(d.parameters()[0], 1.0);
+  expect_error([&] { set_parameter(p, d, "mu", nan_v); }, ErrorKind::invalid_input,
+               "parameter 'mu' of model 'two_body' must be a finite number in the (0, inf) range, but a value of nan "
+               "was given");
+  expect_error([&] { set_parameter(p, d, "mu", -1.0); }, ErrorKind::invalid_input,
+               "parameter 'mu' of model 'two_body' must be a finite number in the (0, inf) range, but a value of -1 "
+               "was given");
+  EXPECT_TRUE(p.params.empty());  // a refused value changes nothing
+  EXPECT_EQ(parameter_values(d, p), (std::vector<double>{mu_earth}));
+  set_parameter(p, d, "mu", 1.0);
+  EXPECT_EQ(p.params, (std::vector<double>{1.0}));
+  // validate() checks what the problem carries: the count and each range.
+  p.params = {1.0, 2.0};
+  expect_error([&] { validate(d, variational, p); }, ErrorKind::invalid_input,
+               "model 'two_body' has 1 parameters, but 2 parameter values were given (leave them empty for the "
+               "defaults)");
+  p.params = {0.0};
+  expect_error([&] { validate(d, variational, p); }, ErrorKind::invalid_input,
+               "parameter 'mu' of model 'two_body' must be a finite number in the (0, inf) range, but a value of 0 "
+               "was given");
+}
+
+TEST(EngineValidation, ParameterRangesAreTheModelsOwn) {
+  const ModelDynamics<models::Cr3bp> cr3bp;
+  Problem p;
+  expect_error([&] { set_parameter(p, cr3bp, "mu", 2.0); }, ErrorKind::invalid_input,
+               "parameter 'mu' of model 'cr3bp' must be a finite number in the (0, 0.5] range, but a value of 2 was "
+               "given");
+  EXPECT_NO_THROW(set_parameter(p, cr3bp, "mu", 0.5));
+  const ModelDynamics<models::TwoBodyJ2> j2;
+  p = Problem{};
+  expect_error([&] { set_parameter(p, j2, "radius", -6378.0); }, ErrorKind::invalid_input,
+               "parameter 'radius' of model 'two_body_j2' must be a finite number in the (0, inf) range, but a value "
+               "of -6378 was given");
+  EXPECT_NO_THROW(set_parameter(p, j2, "j2", -1e-3));  // any finite value
+  // A problem that carries another model's parameters is refused, not indexed out of range.
+  expect_error([&] { set_parameter(p, cr3bp, "mu", 0.1); }, ErrorKind::invalid_input,
+               "the problem carries 3 parameter values, but model 'cr3bp' has 1 parameters");
+}
+
+// One loaded model serves several threads at once: the parameters travel with each problem.
+TEST(EngineThreads, OneModelObjectServesTwoThreadsWithDifferentParameters) {
+  const ModelDynamics<models::TwoBody> d;
+  const auto dual = backends::dual::create();
+  Problem a = leo_problem(6000.0), b = leo_problem(6000.0);
+  set_parameter(a, d, "mu", mu_earth);
+  set_parameter(b, d, "mu", 2.0 * mu_earth);
+  const Result ra = sens::propagate(d, *dual, a), rb = sens::propagate(d, *dual, b);
+  ASSERT_NE(ra.xf, rb.xf);  // the parameter matters
+  std::atomic<int> mismatches{0};
+  auto work = [&](const Problem& p, const Result& expected) {
+    for (int k = 0; k < 20; ++k) {
+      const Result r = sens::propagate(d, *dual, p);
+      if (r.xf != expected.xf || r.stm != expected.stm) ++mismatches;
+    }
+  };
+  std::thread ta(work, std::cref(a), std::cref(ra)), tb(work, std::cref(b), std::cref(rb));
+  ta.join();
+  tb.join();
+  EXPECT_EQ(mismatches.load(), 0);
+  // And the physics: doubling mu is the same motion at sqrt(2) times the speed, so propagating
+  // (r, v sqrt(2)) for t / sqrt(2) under 2 mu lands where (r, v) lands after t under mu, at
+  // sqrt(2) times the velocity.
+  Problem scaled = a;
+  scaled.params = {2.0 * mu_earth};
+  for (int i = 3; i < 6; ++i) scaled.x0[i] *= std::sqrt(2.0);
+  scaled.tf = a.tf / std::sqrt(2.0);
+  const Result rs = sens::propagate(d, *dual, scaled);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rs.xf[i], ra.xf[i], 1e-8 * 7000.0);
+  for (int i = 3; i < 6; ++i) EXPECT_NEAR(rs.xf[i], std::sqrt(2.0) * ra.xf[i], 1e-8 * 7.5);
 }
 
 // ---- integration failures -----------------------------------------------------------------------
@@ -269,7 +338,10 @@ TEST(EngineIntegration, NonFiniteRightHandSideSaysWhen) {
   p.tf = 2.0;
   p.order = 1;
   const std::string msg = error_message([&] { (void)sens::propagate(d, variational, p); }, ErrorKind::integration);
-  EXPECT_EQ(msg.rfind("variational: the right-hand side became non-finite (NaN or infinity) at t = ", 0), 0u) << msg;
+  EXPECT_EQ(
+      msg.rfind("variational: the right-hand side or the sensitivities became non-finite (NaN or infinity) at t = ", 0),
+      0u)
+      << msg;
   EXPECT_NEAR(time_in(msg), 0.5, 1e-6) << msg;
 
   const ModelDynamics<NanEverywhere> nan_model;
@@ -280,7 +352,8 @@ TEST(EngineIntegration, NonFiniteRightHandSideSaysWhen) {
   for (int order : {0, 1, 2}) {
     q.order = order;
     expect_error([&] { (void)sens::propagate(nan_model, variational, q); }, ErrorKind::integration,
-                 "variational: the right-hand side became non-finite (NaN or infinity) at t = 3 while integrating "
+                 "variational: the right-hand side or the sensitivities became non-finite (NaN or infinity) at t = 3 "
+                 "while integrating "
                  "from 3 to 5");
   }
 }

@@ -11,6 +11,7 @@
 #include <complex>
 #include <numbers>
 #include <sens/backends/variational.hpp>
+#include <sens/diff/pointwise.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/engine.hpp>
 #include <sens/integrator/rk87.hpp>
@@ -23,6 +24,8 @@
 #include <span>
 #include <vector>
 
+#include "owned_backend.hpp"
+
 namespace {
 
 using Vec = std::vector<double>;
@@ -30,10 +33,44 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 constexpr double pi = std::numbers::pi;
 constexpr double deg = pi / 180.0;
 
-Vec eval_rhs(const sens::Dynamics& d, const Vec& x, const Vec& u = {}, double t = 0.0) {
+// The model's parameters: `p`, or its defaults when p is empty.
+Vec params_or_defaults(const sens::Dynamics& d, const Vec& p) { return p.empty() ? sens::default_parameters(d) : p; }
+
+Vec eval_rhs(const sens::Dynamics& d, const Vec& x, const Vec& u = {}, double t = 0.0, const Vec& p = {}) {
   Vec f(x.size());
-  d.rhs(t, x.data(), u.empty() ? nullptr : u.data(), f.data());
+  const Vec params = params_or_defaults(d, p);
+  d.rhs(t, x.data(), u.empty() ? nullptr : u.data(), params.data(), f.data());
   return f;
+}
+
+// f, f_x, f_u (and f_zz over z = (x, u)) of the model's rhs at (t, x, u), by the engine's pointwise
+// dual / hyper-dual schemes (sens/diff/pointwise.hpp). Row-major: fx[i*n + j], fu[i*m + j],
+// fzz[(i*w + j)*w + k].
+struct RhsDerivatives {
+  Vec f, fx, fu, fzz;
+};
+RhsDerivatives rhs_derivatives(const sens::Dynamics& d, double t, const Vec& x, const Vec& u, int order) {
+  const int n = d.state_dim(), m = d.control_dim(), w = n + m;
+  const Vec params = sens::default_parameters(d);
+  Vec z = x;
+  z.insert(z.end(), u.begin(), u.end());
+  auto F = [&](const auto* zz, auto* out) { d.rhs(t, zz, zz + n, params.data(), out); };
+  RhsDerivatives r;
+  r.f.resize(n);
+  Vec jac(static_cast<std::size_t>(n) * w);
+  if (order == 1) {
+    sens::diff::dual_jacobian(F, w, n, z.data(), r.f.data(), jac.data());
+  } else {
+    r.fzz.resize(static_cast<std::size_t>(n) * w * w);
+    sens::diff::hyperdual_hessian(F, w, n, z.data(), r.f.data(), jac.data(), r.fzz.data());
+  }
+  r.fx.resize(static_cast<std::size_t>(n) * n);
+  r.fu.resize(static_cast<std::size_t>(n) * m);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) r.fx[i * n + j] = jac[i * w + j];
+    for (int j = 0; j < m; ++j) r.fu[i * m + j] = jac[i * w + n + j];
+  }
+  return r;
 }
 
 // Richardson-extrapolated central difference of g along coordinate j of z (step hs):
@@ -67,14 +104,12 @@ void expect_derivatives_match_central_differences(const sens::Dynamics& d, const
     const Vec xx(zz.begin(), zz.begin() + n), uu(zz.begin() + n, zz.end());
     return eval_rhs(d, xx, uu);
   };
-  const sens::RhsDerivatives d1 = sens::rhs_derivatives(d, 0.0, x, u, 1);
+  const RhsDerivatives d1 = rhs_derivatives(d, 0.0, x, u, 1);
   const Vec f = eval_rhs(d, x, u);
   for (int i = 0; i < n; ++i) EXPECT_EQ(d1.f[i], f[i]) << "dual value part differs from the double rhs, row " << i;
 
   // ad(i, j) = d f_i / d z_j from the dual run.
-  auto ad = [&](const sens::RhsDerivatives& r, int i, int j) {
-    return j < n ? r.fx[i * n + j] : r.fu[i * m + (j - n)];
-  };
+  auto ad = [&](const RhsDerivatives& r, int i, int j) { return j < n ? r.fx[i * n + j] : r.fu[i * m + (j - n)]; };
   std::vector<Vec> fd(w);
   for (int j = 0; j < w; ++j) fd[j] = central_difference(split_rhs, z, j, 1e-3 * scale[j]);
   for (int i = 0; i < n; ++i) {
@@ -87,7 +122,7 @@ void expect_derivatives_match_central_differences(const sens::Dynamics& d, const
   }
 
   // Second derivatives: f_zz[i][j][k] against central differences of the dual Jacobian in z_k.
-  const sens::RhsDerivatives d2 = sens::rhs_derivatives(d, 0.0, x, u, 2);
+  const RhsDerivatives d2 = rhs_derivatives(d, 0.0, x, u, 2);
   for (int i = 0; i < n; ++i) {
     EXPECT_EQ(d2.f[i], f[i]);
     // The value parts are the double program's; the derivative parts of the two scalar types may
@@ -97,7 +132,7 @@ void expect_derivatives_match_central_differences(const sens::Dynamics& d, const
   }
   auto jac_flat = [&](const Vec& zz) {  // [i*w + j] = d f_i / d z_j at zz
     const Vec xx(zz.begin(), zz.begin() + n), uu(zz.begin() + n, zz.end());
-    const sens::RhsDerivatives r = sens::rhs_derivatives(d, 0.0, xx, uu, 1);
+    const RhsDerivatives r = rhs_derivatives(d, 0.0, xx, uu, 1);
     Vec out(static_cast<std::size_t>(n) * w);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < w; ++j) out[i * w + j] = ad(r, i, j);
@@ -121,8 +156,11 @@ void expect_derivatives_match_central_differences(const sens::Dynamics& d, const
 }
 
 // State-only propagation with the RK8(7) driver.
-Vec integrate(const sens::Dynamics& d, Vec x, double t0, double tf, double tol, const Vec& u = {}) {
-  auto f = [&](double t, const double* y, double* dy) { d.rhs(t, y, u.empty() ? nullptr : u.data(), dy); };
+Vec integrate(const sens::Dynamics& d, Vec x, double t0, double tf, double tol, const Vec& u = {}, const Vec& p = {}) {
+  const Vec params = params_or_defaults(d, p);
+  auto f = [&](double t, const double* y, double* dy) {
+    d.rhs(t, y, u.empty() ? nullptr : u.data(), params.data(), dy);
+  };
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = tol;
   sens::Rk87Workspace<double> ws;
@@ -141,7 +179,7 @@ sens::Result propagate_stm(const sens::Dynamics& d, const Vec& x0, double tf, do
   pb.tf = tf;
   pb.order = order;
   pb.integrator.rtol = pb.integrator.atol = tol;
-  return sens::propagate(d, sens::backends::VariationalBackend{}, pb);
+  return sens::propagate(d, *sens::backends::variational::create(), pb);
 }
 
 Mat6 to_mat6(const Vec& stm) {
@@ -212,11 +250,12 @@ TEST(TwoBodyJ2, RhsIsMinusGradientOfThePotential) {
 }
 
 TEST(TwoBodyJ2, ReducesToTwoBodyWhenJ2IsZero) {
-  sens::ModelDynamics<sens::models::TwoBodyJ2> d;
-  d.set_parameter("j2", 0.0);
+  const sens::ModelDynamics<sens::models::TwoBodyJ2> d;
+  sens::Problem no_j2;
+  sens::set_parameter(no_j2, d, "j2", 0.0);
   const sens::ModelDynamics<sens::models::TwoBody> kepler;
   const Vec x = {-5100.0, 2200.0, -3900.0, -2.5, -4.9, 3.1};
-  const Vec f = eval_rhs(d, x), g = eval_rhs(kepler, x);
+  const Vec f = eval_rhs(d, x, {}, 0.0, no_j2.params), g = eval_rhs(kepler, x);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(f[i], g[i], 1e-15 * std::abs(g[i])) << i;
 }
 
@@ -516,12 +555,13 @@ TEST(OrbitRaising, EnergyRateIsThrustPower) {
 }
 
 TEST(OrbitRaising, WithoutThrustACircularOrbitStaysCircular) {
-  sens::ModelDynamics<sens::models::OrbitRaising> d;
-  d.set_parameter("thrust", 0.0);
+  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  sens::Problem coast;
+  sens::set_parameter(coast, d, "thrust", 0.0);
   Vec x = {1.0, 0.0, 0.0, 1.0};
   const int segments = 16;
   for (int k = 0; k < segments; ++k) {
-    x = integrate(d, x, 2 * pi * k / segments, 2 * pi * (k + 1) / segments, 1e-13, {0.7});
+    x = integrate(d, x, 2 * pi * k / segments, 2 * pi * (k + 1) / segments, 1e-13, {0.7}, coast.params);
     EXPECT_NEAR(x[0], 1.0, 1e-12) << "r at segment " << k;
     EXPECT_NEAR(x[2], 0.0, 1e-12) << "v_r at segment " << k;
     EXPECT_NEAR(x[3], 1.0, 1e-12) << "v_t at segment " << k;
@@ -530,11 +570,12 @@ TEST(OrbitRaising, WithoutThrustACircularOrbitStaysCircular) {
 }
 
 TEST(OrbitRaising, WithoutThrustAnEllipseClosesAfterItsKeplerPeriod) {
-  sens::ModelDynamics<sens::models::OrbitRaising> d;
-  d.set_parameter("thrust", 0.0);
+  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  sens::Problem coast;
+  sens::set_parameter(coast, d, "thrust", 0.0);
   // Periapsis of an e = 0.3 ellipse with a = 1: r = 0.7, v_t = sqrt(mu (1 + e) / r_p).
   const Vec x0 = {0.7, 0.0, 0.0, std::sqrt(1.3 / 0.7)};
-  const Vec x = integrate(d, x0, 0.0, 2 * pi, 1e-13, {0.0});
+  const Vec x = integrate(d, x0, 0.0, 2 * pi, 1e-13, {0.0}, coast.params);
   EXPECT_NEAR(x[0], x0[0], 1e-11);
   EXPECT_NEAR(x[1], 2 * pi, 1e-11);
   EXPECT_NEAR(x[2], 0.0, 1e-11);
@@ -596,7 +637,8 @@ TEST(ShuttleReentry, RhsMatchesIndependentEvaluationOffTheEquator) {
 TEST(ShuttleReentry, HeatingRateMatchesIndependentEvaluation) {
   using M = sens::models::ShuttleReentry;
   const sens::ModelDynamics<M> d;
-  const double* p = d.parameters().data();
+  const Vec params = sens::default_parameters(d);
+  const double* p = params.data();
   const Vec x = betts_initial_state();
   // q_a(17 deg) = 0.7971307127763, q_r = 65.641596489402175, q = 52.324932597371428.
   EXPECT_NEAR(M::heating_rate(x.data(), kShuttleControls.data(), p), 52.324932597371428, 1e-12 * 52.3);
@@ -639,7 +681,7 @@ TEST(ShuttleReentry, DerivativesIncludingControlJacobianMatchCentralDifferences)
   expect_derivatives_match_central_differences(d, betts_initial_state(), kShuttleControls, scale);
   expect_derivatives_match_central_differences(d, kShuttlePoint2, kShuttleControls2, scale);
   // Spot checks of the control Jacobian's structure: alpha and bank do not enter h, phi, theta.
-  const sens::RhsDerivatives r = sens::rhs_derivatives(d, 0.0, betts_initial_state(), kShuttleControls, 1);
+  const RhsDerivatives r = rhs_derivatives(d, 0.0, betts_initial_state(), kShuttleControls, 1);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 2; ++j) EXPECT_EQ(r.fu[i * 2 + j], 0.0);
   EXPECT_EQ(r.fu[3 * 2 + 1], 0.0);  // the bank angle does not change the drag

@@ -124,7 +124,7 @@ TEST(OrbitRaising, DiscrepancyFallsWithTheNodeCount) {
   for (int n : {8, 16, 32}) {
     const OcpSolution sol = solve(problem, n);
     ASSERT_TRUE(sol.converged) << sol.status;
-    const Discrepancy d = discrepancy(*problem.dynamics, sol);
+    const Discrepancy d = discrepancy(problem, sol);
     ASSERT_TRUE(d.ok) << d.message;
     EXPECT_LT(d.max[0], 0.2 * previous) << "n = " << n;
     previous = d.max[0];
@@ -238,7 +238,7 @@ TEST(Shuttle, MaximumCrossRangeWithHeatingLimitMatchesBetts) {
   double qmax = 0.0;
   std::vector<double> y(problem.dynamics->output_dim());
   for (int i = 1; i <= sol.nodes; ++i) {
-    problem.dynamics->outputs(sol.t[i], &sol.states[6 * i], &sol.controls[2 * i], y.data());
+    problem.dynamics->outputs(sol.t[i], &sol.states[6 * i], &sol.controls[2 * i], problem.params.data(), y.data());
     qmax = std::max(qmax, y[0]);
   }
   EXPECT_LT(qmax, 70.0 + 1e-6);

@@ -14,6 +14,7 @@
 #include <sens/backends/variational.hpp>
 
 #include "cases.hpp"
+#include "owned_backend.hpp"
 
 namespace {
 
@@ -76,7 +77,7 @@ TEST(CudaNvrtc, ACompileErrorShowsTheLog) {
 TEST(CudaNoDevice, PropagateSaysThatNoDeviceIsPresent) {
   std::string why;
   if (sens::backends::cuda::device_available(&why)) GTEST_SKIP() << "a device is present";
-  sens::backends::CudaBackend cuda;
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
   const Case c = all_cases()[0];
   try {
     (void)sens::propagate(*c.dynamics, cuda, problem_for(c, 1));
@@ -102,10 +103,10 @@ void expect_same(const sens::Result& a, const sens::Result& ref, double tol, con
 
 TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
   SENS_REQUIRE_DEVICE();
-  sens::backends::CudaBackend cuda;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
-  sens::backends::VariationalBackend var;
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
+  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
+  const sens_test::OwnedBackend var{sens::backends::variational::create()};
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
       auto p = problem_for(c, order);
@@ -123,9 +124,9 @@ TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
 
 TEST(Cuda, SubTrajectoryBoundaries) {
   SENS_REQUIRE_DEVICE();
-  sens::backends::CudaBackend cuda;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
+  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order);
@@ -164,9 +165,9 @@ TEST(Cuda, SubTrajectoryBoundaries) {
 
 TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
   SENS_REQUIRE_DEVICE();
-  sens::backends::CudaBackend cuda;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
+  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
@@ -189,7 +190,7 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
     expect_same(rc, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, order " + std::to_string(order));
     // The GPU's chunk and fold kernels do the CPU's arithmetic entry by entry, and the default
     // nsub of both backends are multiples of 16, so the chunks are the same: bit for bit `parallel`.
-    sens::backends::ParallelBackend par;
+    const sens_test::OwnedBackend par{sens::backends::parallel::create()};
     p.options = {};
     const auto rp = sens::propagate(*c.dynamics, par, p);
     EXPECT_EQ(rc.stm, rp.stm) << "order " << order;
@@ -219,14 +220,15 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
     }
     for (int order : {1, 2}) {
       std::vector<double> xn_gpu;
-      const auto gpu = sens::backends::cuda::device_step_maps(*c.dynamics, order, rec, c.u, 0, &xn_gpu);
-      const int ms = sens::stepwise::map_size(w, order);
+      const auto gpu = sens::backends::cuda::device_step_maps(*c.dynamics, order, rec, c.u,
+                                                              sens::default_parameters(*c.dynamics), 0, &xn_gpu);
+      const int ms = sens::map_size(w, order);
       std::vector<double> cpu(gpu.size()), xn_cpu(static_cast<std::size_t>(count) * n);
       for (long j = 0; j < count; ++j)
         sens::dispatch_width(w, [&](auto W) {
-          sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, rec[j * (n + 2)], rec[j * (n + 2) + 1],
-                                                           &rec[j * (n + 2) + 2], c.u.data(), &cpu[j * ms],
-                                                           &xn_cpu[j * n]);
+          sens::stepwise::step_map_cpu<decltype(W)::value>(
+              *c.dynamics, order, rec[j * (n + 2)], rec[j * (n + 2) + 1], &rec[j * (n + 2) + 2], c.u.data(),
+              sens::default_parameters(*c.dynamics).data(), &cpu[j * ms], &xn_cpu[j * n]);
         });
       double worst = 0;
       for (long j = 0; j < count; ++j) {

@@ -13,13 +13,15 @@
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/engine.hpp>
+#include <sens/integrator/rk87.hpp>
 #include <sens/model_adapter.hpp>
-#include <sens/sensitivity/compose.hpp>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 
 #include "cases.hpp"
+#include "compose_oracle.hpp"
+#include "owned_backend.hpp"
 
 namespace {
 
@@ -42,9 +44,9 @@ void expect_same(const sens::Result& a, const sens::Result& ref, double tol, con
 }
 
 TEST(Parallel, AgreesWithVariationalAndDualOnEveryModelOrder1) {
-  sens::backends::ParallelBackend par;
-  sens::backends::VariationalBackend var;
-  sens::backends::DualBackend dual;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend var{sens::backends::variational::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
   for (const auto& c : all_cases()) {
     auto p = problem_for(c, 1);
     const auto rv = run(var, c, p), rd = run(dual, c, p);
@@ -57,9 +59,9 @@ TEST(Parallel, AgreesWithVariationalAndDualOnEveryModelOrder1) {
 }
 
 TEST(Parallel, AgreesWithVariationalAndHyperdualOnEveryModelOrder2) {
-  sens::backends::ParallelBackend par;
-  sens::backends::VariationalBackend var;
-  sens::backends::HyperDualBackend hyp;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend var{sens::backends::variational::create()};
+  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   for (const auto& c : all_cases()) {
     auto p = problem_for(c, 2);
     const auto rv = run(var, c, p), rh = run(hyp, c, p);
@@ -71,8 +73,8 @@ TEST(Parallel, AgreesWithVariationalAndHyperdualOnEveryModelOrder2) {
 }
 
 TEST(Parallel, SubTrajectoryBoundaries) {
-  sens::backends::ParallelBackend par;
-  sens::backends::DualBackend dual;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
   const Case c = all_cases()[0];
   auto p = problem_for(c, 1);
   const auto ref = run(dual, c, p);
@@ -100,9 +102,9 @@ TEST(Parallel, SubTrajectoryBoundaries) {
 }
 
 TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
-  sens::backends::ParallelBackend par;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
+  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
@@ -149,8 +151,8 @@ double symplectic_defect(const std::vector<double>& phi) {
 }
 
 TEST(Parallel, StmIsAsSymplecticAsDual) {
-  sens::backends::ParallelBackend par;
-  sens::backends::DualBackend dual;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
   const Case c = all_cases()[0];
   auto p = problem_for(c, 1, 1e-14);
   p.tf = 100 * seed_orbit_period();
@@ -162,8 +164,8 @@ TEST(Parallel, StmIsAsSymplecticAsDual) {
 }
 
 TEST(Parallel, SingleStep) {
-  sens::backends::ParallelBackend par;
-  sens::backends::HyperDualBackend hyp;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const Case c = all_cases()[0];
   auto p = problem_for(c, 2);
   p.tf = 1.0;  // one step of 1 s
@@ -174,7 +176,7 @@ TEST(Parallel, SingleStep) {
 }
 
 TEST(Parallel, RefusesBadOptionsAndOrders) {
-  sens::backends::ParallelBackend par;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
   const Case c = all_cases()[0];
   auto p = problem_for(c, 1);
   p.options = {{"nsub", "0"}};
@@ -186,8 +188,8 @@ TEST(Parallel, RefusesBadOptionsAndOrders) {
 // Backwards in time and from t0 != 0 (the tail hand-offs estimate the steps left from the mean
 // signed step): the same results as `dual`, with the tail active (12 periods).
 TEST(Parallel, BackwardsAndFromANonzeroStartTime) {
-  sens::backends::ParallelBackend par;
-  sens::backends::DualBackend dual;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
   const Case c = all_cases()[0];
   for (const auto& [t0, tf] : std::vector<std::pair<double, double>>{
            {0.0, -12 * c.tof}, {5000.0, 5000.0 + 12 * c.tof}, {1e4, 1e4 - 12 * c.tof}}) {
@@ -221,7 +223,7 @@ struct ThrowsPastFive {
 // A failure in a worker or in the integration ends the propagation with that error (no hang, no
 // crash), in every reduction; the backend and its kept threads then work as before.
 TEST(Parallel, AFailingRightHandSideEndsThePropagationWithItsError) {
-  sens::backends::ParallelBackend par;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
   const sens::ModelDynamics<ThrowsPastFive<false>> in_workers;
   const sens::ModelDynamics<ThrowsPastFive<true>> in_integration;
   sens::Problem p;
@@ -247,7 +249,7 @@ TEST(Parallel, AFailingRightHandSideEndsThePropagationWithItsError) {
   }
   const Case c = all_cases()[0];
   auto q = problem_for(c, 2);
-  sens::backends::HyperDualBackend hyp;
+  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const auto ref = run(hyp, c, q);
   q.options = {{"threads", "3"}};
   expect_same(run(par, c, q), ref, 1e-11, "after the failures");
@@ -263,11 +265,13 @@ Mesh record(const Case& c, double tof) {
   const int n = c.dynamics->state_dim();
   m.rec.n = n;
   m.xf = c.x0;
+  const std::vector<double> params = sens::default_parameters(*c.dynamics);
   struct F {
     const sens::Dynamics& d;
     const double* u;
-    void operator()(double t, const double* x, double* dx) const { d.rhs(t, x, u, dx); }
-  } f{*c.dynamics, c.u.data()};
+    const double* p;
+    void operator()(double t, const double* x, double* dx) const { d.rhs(t, x, u, p, dx); }
+  } f{*c.dynamics, c.u.data(), params.data()};
   sens::Rk87Workspace<double> ws(n);
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-13;
@@ -282,12 +286,13 @@ TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
     const Mesh m = record(c, c.tof);
     const int n = c.dynamics->state_dim(), w = n + c.dynamics->control_dim();
     for (int order : {1, 2}) {
-      std::vector<double> map(sens::stepwise::map_size(w, order)), xn(n);
+      std::vector<double> map(sens::map_size(w, order)), xn(n);
       long mismatches = 0;
       for (long j = 0; j < m.rec.size(); ++j) {
         sens::dispatch_width(w, [&](auto W) {
-          sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, m.rec.t[j], m.rec.h[j],
-                                                           m.rec.x.data() + j * n, c.u.data(), map.data(), xn.data());
+          sens::stepwise::step_map_cpu<decltype(W)::value>(
+              *c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, c.u.data(),
+              sens::default_parameters(*c.dynamics).data(), map.data(), xn.data());
         });
         const double* next = j + 1 < m.rec.size() ? m.rec.x.data() + (j + 1) * n : m.xf.data();
         for (int i = 0; i < n; ++i) mismatches += xn[i] != next[i];
@@ -304,11 +309,11 @@ TEST(Stepwise, TreeProductEqualsSequentialProduct) {
   for (int order : {1, 2}) {
     std::vector<sens::SensitivityMap> maps;
     std::vector<double> flat;
-    const int ms = sens::stepwise::map_size(n, order);
+    const int ms = sens::map_size(n, order);
     std::vector<double> buf(ms);
     for (long j = 0; j < m.rec.size(); ++j) {
       sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr,
-                                      buf.data());
+                                      sens::default_parameters(*c.dynamics).data(), buf.data());
       flat.insert(flat.end(), buf.begin(), buf.end());
       sens::SensitivityMap sm = sens::SensitivityMap::identity(n, order);
       for (int q = 0; q < n * n; ++q) sm.phi[q] += buf[q];  // phi = I + D
@@ -343,12 +348,13 @@ TEST(Stepwise, ChunkFoldsComposeToTheSequentialProduct) {
   const Mesh m = record(c, c.tof);
   const int n = 6;
   for (int order : {1, 2}) {
-    const int ms = sens::stepwise::map_size(n, order);
+    const int ms = sens::map_size(n, order);
     std::vector<double> flat(static_cast<std::size_t>(m.rec.size()) * ms);
     std::vector<sens::SensitivityMap> maps;
     for (long j = 0; j < m.rec.size(); ++j) {
       double* buf = flat.data() + j * ms;
-      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr, buf);
+      sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr,
+                                      sens::default_parameters(*c.dynamics).data(), buf);
       sens::SensitivityMap sm = sens::SensitivityMap::identity(n, order);
       for (int q = 0; q < n * n; ++q) sm.phi[q] += buf[q];
       if (order == 2) std::copy(buf + n * n, buf + ms, sm.psi.begin());
@@ -359,8 +365,8 @@ TEST(Stepwise, ChunkFoldsComposeToTheSequentialProduct) {
       std::vector<double> acc(ms, 0.0), part(ms), tmp(ms), next(ms);
       for (long first = 0; first < m.rec.size(); first += chunk) {
         const long len = std::min(chunk, m.rec.size() - first);
-        sens::stepwise::fold_range(n, order, flat.data() + first * ms, len, part.data(), tmp.data());
-        sens::stepwise::compose_map(n, order, part.data(), acc.data(), next.data());
+        sens::fold_range(n, order, flat.data() + first * ms, len, part.data(), tmp.data());
+        sens::compose_map(n, order, part.data(), acc.data(), next.data());
         acc.swap(next);
       }
       std::vector<double> phi(acc.begin(), acc.begin() + n * n);
@@ -380,14 +386,14 @@ template <int W>
 void expect_fixed_compose_is_compose_map(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), e(-12.0, 3.0);
   for (int order : {1, 2}) {
-    const int ms = sens::stepwise::map_size(W, order);
+    const int ms = sens::map_size(W, order);
     for (int trial = 0; trial < 20; ++trial) {
       std::vector<double> a(ms), b(ms), ref(ms), fixed(ms);
       for (auto* m : {&a, &b})
         for (auto& x : *m) x = u(rng) * std::pow(10.0, e(rng));
       if (trial == 0) a[0] = -0.0;  // 0.0 + -0.0 is +0.0: the same start in both
-      sens::stepwise::compose_map(W, order, b.data(), a.data(), ref.data());
-      sens::stepwise::compose_map_fixed<W>(order, b.data(), a.data(), fixed.data());
+      sens::compose_map(W, order, b.data(), a.data(), ref.data());
+      sens::compose_map_fixed<W>(order, b.data(), a.data(), fixed.data());
       for (int q = 0; q < ms; ++q) {
         ASSERT_EQ(std::signbit(fixed[q]), std::signbit(ref[q])) << "W " << W << " order " << order << " entry " << q;
         ASSERT_EQ(fixed[q], ref[q]) << "W " << W << " order " << order << " entry " << q;
@@ -421,18 +427,17 @@ TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
   const int n = 6;
   const long steps = m.rec.size();
   ASSERT_GT(steps, 2000);
-  sens::backends::ParallelBackend par;
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
   for (int order : {1, 2}) {
-    const int ms = sens::stepwise::map_size(n, order);
+    const int ms = sens::map_size(n, order);
     std::vector<double> flat(static_cast<std::size_t>(steps) * ms);
     for (long j = 0; j < steps; ++j)
       sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr,
-                                      flat.data() + j * ms);
+                                      sens::default_parameters(*c.dynamics).data(), flat.data() + j * ms);
     std::vector<double> acc(ms, 0.0), part(ms), tmp(ms), next(ms);
     for (long first = 0; first < steps; first += 16) {
-      sens::stepwise::fold_range(n, order, flat.data() + first * ms, std::min(16L, steps - first), part.data(),
-                                 tmp.data());
-      sens::stepwise::compose_map(n, order, part.data(), acc.data(), next.data());
+      sens::fold_range(n, order, flat.data() + first * ms, std::min(16L, steps - first), part.data(), tmp.data());
+      sens::compose_map(n, order, part.data(), acc.data(), next.data());
       acc.swap(next);
     }
     sens::Result ref;
@@ -460,9 +465,10 @@ TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
 TEST(Stepwise, ExtendedMapOfAControlledModelHasIdentityControlRows) {
   const Case c = all_cases()[3];  // orbit_raising, n = 4, m = 1
   const int n = 4, w = 5;
-  std::vector<double> map(sens::stepwise::map_size(w, 2));
+  std::vector<double> map(sens::map_size(w, 2));
   const double x[4] = {1.0, 0.1, 0.01, 1.0};
-  sens::stepwise::step_map_cpu<5>(*c.dynamics, 2, 0.0, 0.05, x, c.u.data(), map.data());
+  sens::stepwise::step_map_cpu<5>(*c.dynamics, 2, 0.0, 0.05, x, c.u.data(),
+                                  sens::default_parameters(*c.dynamics).data(), map.data());
   for (int j = 0; j < w; ++j) EXPECT_EQ(map[n * w + j], 0.0);  // D = phi - I: the row [0 1] of du/du
   for (int k = 0; k < w * w; ++k) EXPECT_EQ(map[w * w + n * w * w + k], 0.0);
   EXPECT_NE(map[0 * w + n], 0.0);  // dr/du over one step is not zero under thrust

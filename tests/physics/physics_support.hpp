@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "owned_backend.hpp"
+
 namespace sens_test {
 
 using Vec = std::vector<double>;
@@ -51,7 +53,7 @@ inline sens::Result propagate_variational(const Vec& x0, double tf, int order, d
   pb.order = order;
   pb.integrator.rtol = pb.integrator.atol = tol;
   pb.options = options;
-  return sens::propagate(two_body(), sens::backends::VariationalBackend{}, pb);
+  return sens::propagate(two_body(), *sens::backends::variational::create(), pb);
 }
 
 // The seed orbit propagated `revs` periods with STM and STT at rtol = atol = 1e-14, computed once

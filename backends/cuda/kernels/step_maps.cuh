@@ -49,7 +49,7 @@ struct SensStepArgs {
   double u[SENS_MAX_WIDTH];
 };
 
-constexpr int sens_map_size = sens::stepwise::map_size(SENS_CUDA_W, SENS_CUDA_ORDER);
+constexpr int sens_map_size = sens::map_size(SENS_CUDA_W, SENS_CUDA_ORDER);
 
 extern "C" __global__ void sens_step_maps(const SensStepArgs a) {
   const long long j = static_cast<long long>(blockIdx.x) * blockDim.x + threadIdx.x;
@@ -78,12 +78,12 @@ extern "C" __global__ void sens_reduce(const long long count, double* in, double
   double tmp[sens_map_size];
   for (int s = 1; s < valid; s <<= 1) {
     if ((tid & (2 * s - 1)) == 0 && tid + s < valid) {
-      sens::stepwise::compose_map(SENS_CUDA_W, SENS_CUDA_ORDER, mine + s * sens_map_size, mine, tmp);
-      sens::stepwise::copy_map(SENS_CUDA_W, SENS_CUDA_ORDER, tmp, mine);
+      sens::compose_map(SENS_CUDA_W, SENS_CUDA_ORDER, mine + s * sens_map_size, mine, tmp);
+      sens::copy_map(SENS_CUDA_W, SENS_CUDA_ORDER, tmp, mine);
     }
     __syncthreads();
   }
-  if (tid == 0) sens::stepwise::copy_map(SENS_CUDA_W, SENS_CUDA_ORDER, mine, out + blockIdx.x * sens_map_size);
+  if (tid == 0) sens::copy_map(SENS_CUDA_W, SENS_CUDA_ORDER, mine, out + blockIdx.x * sens_map_size);
 }
 
 // Maps staged in shared memory per batch of a fold: one coalesced load per batch instead of a
@@ -119,14 +119,14 @@ __device__ inline int sens_fold_block(SensFoldShared& sh, int cur, const long lo
       const double* da = sh.acc[cur];
       double* out = sh.acc[cur ^ 1];
 #if SENS_CUDA_ORDER == 2
-      for (int q = tid; q < w * ww; q += nt) sh.w[q] = sens::stepwise::compose_w_entry(w, m + ww, da, q);
+      for (int q = tid; q < w * ww; q += nt) sh.w[q] = sens::compose_w_entry(w, m + ww, da, q);
       __syncthreads();
       for (int q = tid; q < w * ww; q += nt) {
         const int k = q % w, jj = (q / w) % w, i = q / ww;
-        out[ww + q] = sens::stepwise::compose_psi_entry(w, m, da + ww, da, sh.w + i * ww, i, jj, k);
+        out[ww + q] = sens::compose_psi_entry(w, m, da + ww, da, sh.w + i * ww, i, jj, k);
       }
 #endif
-      for (int e = tid; e < ww; e += nt) out[e] = sens::stepwise::compose_d_entry(w, m, da, e);
+      for (int e = tid; e < ww; e += nt) out[e] = sens::compose_d_entry(w, m, da, e);
       cur ^= 1;
       __syncthreads();  // out is complete before it is read as da (and sh.w before it is rewritten)
     }
@@ -136,7 +136,7 @@ __device__ inline int sens_fold_block(SensFoldShared& sh, int cur, const long lo
 
 // First level of reduce=chunked (the default, docs/gpu.md "Accuracy"): block c folds the per-step
 // maps [c * chunk, min((c + 1) * chunk, count)) of a sub-trajectory in time order, starting from
-// the chunk's first map (the arithmetic of stepwise::fold_range on the CPU), into chunk map c.
+// the chunk's first map (the arithmetic of sens::fold_range on the CPU), into chunk map c.
 extern "C" __global__ void sens_chunks(const long long count, const int chunk, const double* maps, double* out) {
   __shared__ SensFoldShared sh;
   const long long first = static_cast<long long>(blockIdx.x) * chunk;

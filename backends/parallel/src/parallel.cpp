@@ -21,7 +21,7 @@
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
-namespace backends {
+namespace backends::parallel {
 
 namespace {
 
@@ -91,10 +91,8 @@ class ThreadPool {
   std::vector<std::thread> m_threads;
 };
 
-}  // namespace
-
 // One pool per worker count, created on first use (the threads sweep of bench/device keeps five).
-struct ParallelBackend::Pools {
+struct Pools {
   std::mutex mutex;
   std::map<int, std::unique_ptr<ThreadPool>> by_workers;
 
@@ -106,11 +104,6 @@ struct ParallelBackend::Pools {
   }
 };
 
-ParallelBackend::ParallelBackend() : m_pools(std::make_unique<Pools>()) {}
-ParallelBackend::~ParallelBackend() = default;
-
-namespace {
-
 // The work of one propagation on the pool. Tasks are sub-trajectories, one job each; results are
 // the running product (chunked, sequential) or group maps (tree). Jobs hold the pipeline by
 // shared_ptr, and the caller waits for all of them (finish, or abandon when the integration
@@ -120,14 +113,16 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
  public:
   // chunk = 0: every per-step map goes to the serial fold (reduce=sequential); chunk >= 1: the
   // worker folds each chunk of `chunk` steps of its sub-trajectory first (reduce=chunked).
-  Pipeline(ThreadPool& pool, const Dynamics& d, const double* u, int order, bool sequential, int chunk)
+  Pipeline(ThreadPool& pool, const Dynamics& d, const double* u, const double* params, int order, bool sequential,
+           int chunk)
       : m_pool(pool),
         m_d(d),
         m_u(u),
+        m_params(params),
         m_order(order),
         m_n(d.state_dim()),
         m_w(d.state_dim() + d.control_dim()),
-        m_ms(stepwise::map_size(m_w, order)),
+        m_ms(sens::map_size(m_w, order)),
         m_sequential(sequential),
         m_chunk(chunk),
         m_acc(static_cast<std::size_t>(m_ms), 0.0),
@@ -180,7 +175,7 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
 
   // All per-step maps of a sub-trajectory, back to back (sequential mode), or its chunk maps
   // (chunked mode: chunk c = the fold of steps [c chunk, (c + 1) chunk) in time order, the
-  // arithmetic of stepwise::fold_range and of the GPU's sens_chunks). In chunked mode each step's
+  // arithmetic of sens::fold_range and of the GPU's sens_chunks). In chunked mode each step's
   // map goes straight into its chunk's running product, so the sub-trajectory's per-step maps are
   // never stored (nsub x 2 kB at order 2 that were written, zeroed and read back).
   std::vector<double> step_maps(const StepRecords& rec) const {
@@ -200,7 +195,7 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
       step_map(rec, first, acc);
       for (long j = first + 1; j < last; ++j) {  // acc = map_j o acc
         step_map(rec, j, map);
-        stepwise::compose_map_fixed<W>(m_order, map, acc, next);
+        sens::compose_map_fixed<W>(m_order, map, acc, next);
         std::swap(acc, next);
       }
       std::copy(acc, acc + m_ms, chunks.data() + c * m_ms);
@@ -210,7 +205,7 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
 
   void step_map(const StepRecords& rec, long j, double* out) const {
     stepwise::step_map_cpu<W>(m_d, m_order, rec.t[static_cast<std::size_t>(j)], rec.h[static_cast<std::size_t>(j)],
-                              rec.x.data() + j * m_n, m_u, out);
+                              rec.x.data() + j * m_n, m_u, m_params, out);
   }
 
   // Sequential mode: folds every sub-trajectory that is next in time order into m_acc. Called with
@@ -224,7 +219,7 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
       lock.unlock();
       const long count = static_cast<long>(maps.size()) / m_ms;
       for (long j = 0; j < count; ++j) {  // acc = map_j o acc, strictly in time order
-        stepwise::compose_map_fixed<W>(m_order, maps.data() + j * m_ms, m_acc.data(), m_fold_tmp.data());
+        sens::compose_map_fixed<W>(m_order, maps.data() + j * m_ms, m_acc.data(), m_fold_tmp.data());
         m_acc.swap(m_fold_tmp);
       }
       lock.lock();
@@ -238,7 +233,7 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
     stepwise::TreeReducer red(m_w, m_order);
     std::vector<double> map(static_cast<std::size_t>(m_ms));
     for (long j = 0; j < rec.size(); ++j) {
-      stepwise::step_map_cpu<W>(m_d, m_order, rec.t[j], rec.h[j], rec.x.data() + j * m_n, m_u, map.data());
+      stepwise::step_map_cpu<W>(m_d, m_order, rec.t[j], rec.h[j], rec.x.data() + j * m_n, m_u, m_params, map.data());
       red.push(map.data());
     }
     return red.finish();
@@ -289,6 +284,7 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
   ThreadPool& m_pool;
   const Dynamics& m_d;
   const double* m_u;
+  const double* m_params;
   int m_order, m_n, m_w, m_ms;
   bool m_sequential;
   int m_chunk;
@@ -297,7 +293,7 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
   long m_next_fold = 0;
   bool m_folding = false;
   std::mutex m_mutex;
-  std::condition_variable m_wake, m_done;
+  std::condition_variable m_done;
   std::deque<Task> m_tasks;
   std::map<long, std::vector<double>> m_sub_maps;    // finished sub-trajectories not yet grouped
   std::map<long, long> m_group_count;                // finished sub-trajectories per group
@@ -307,41 +303,33 @@ class Pipeline : public std::enable_shared_from_this<Pipeline<W>> {
   std::exception_ptr m_error;
 };
 
-struct StateRhs {
-  const Dynamics& d;
-  const double* u;
-  void operator()(double t, const double* x, double* dx) const { d.rhs(t, x, u, dx); }
-};
-
-}  // namespace
-
-std::string_view ParallelBackend::description() const {
-  return "the seed's per-step algorithm on CPU threads: state on one thread, per-step STM/STT maps and their "
-         "chain-rule "
-         "reduction on the others";
-}
-
-std::vector<OptionSpec> ParallelBackend::options() const {
+std::vector<OptionSpec> parallel_options() {
   return {
       {"nsub", "128", "steps per sub-trajectory handed to a worker (>= 1)"},
       {"reduce", "chunked",
        "chunked: each worker folds every chunk of `chunk` steps of its sub-trajectory in time order, then the chunk "
-       "maps are "
-       "folded in time order by one worker at a time (as accurate as sequential, docs/gpu.md); sequential: every "
-       "per-step map "
-       "folded in time order by one worker at a time (the fold is serial); tree: balanced trees within and across "
-       "sub-trajectories (parallel, ~1e-8 after 100 revolutions)"},
+       "maps are folded in time order by one worker at a time (as accurate as sequential, docs/gpu.md); sequential: "
+       "every per-step map folded in time order by one worker at a time (the fold is serial); tree: balanced trees "
+       "within and across sub-trajectories (parallel, ~1e-8 after 100 revolutions)"},
       {"chunk", "16", "steps per chunk of reduce=chunked (>= 1); chunks start at each sub-trajectory's first step"},
       {"tail_nsub", "16",
        "steps per sub-trajectory once the rest of the trajectory (estimated from the mean step so far) would fit in "
-       "one "
-       "sub-trajectory per worker (0: off), so that the work left when the state integration ends is one short "
+       "one sub-trajectory per worker (0: off), so that the work left when the state integration ends is one short "
        "hand-off"},
       {"threads", "0", "threads in all, the integrating one included (0: the hardware threads; >= 2 uses workers)"}};
 }
 
-Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
-  const OptionValues opts(name(), options(), p.options);
+class Backend final : public SensitivityBackend {
+ public:
+  Backend() : SensitivityBackend({parallel::name, parallel::description, {1, 2}, true, parallel_options()}) {}
+  Result run(const Dynamics& d, const Problem& p) const override;
+
+ private:
+  mutable Pools m_pools;  // the worker threads, by worker count
+};
+
+Result Backend::run(const Dynamics& d, const Problem& p) const {
+  const OptionValues opts(*this, p.options);
   const long nsub = opts.integer("nsub", 1, 100'000'000);
   const long tail_nsub = opts.integer("tail_nsub", 0, 100'000'000);
   long threads = opts.integer("threads", 0, 4096);
@@ -361,7 +349,8 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   IntegrationStats stats;
   stepwise::with_width(w, [&](auto width) {
     constexpr int W = decltype(width)::value;
-    auto pipe = std::make_shared<Pipeline<W>>(m_pools->get(workers), d, p.u.data(), p.order, sequential, chunk);
+    auto pipe =
+        std::make_shared<Pipeline<W>>(m_pools.get(workers), d, p.u.data(), p.params.data(), p.order, sequential, chunk);
     // Should the integration throw, the jobs must be done with d and p before they go away.
     struct Abandon {
       Pipeline<W>* pipe;
@@ -398,16 +387,17 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
         fresh();
       }
     };
-    StateRhs f{d, p.u.data()};
+    BoundRhs<double> f{d, p.u.data(), p.params.data()};
     Rk87Workspace<double> ws(n);
     stats = rk87_integrate(f, n, n, p.t0, p.tf, r.xf.data(), p.integrator, ws, obs);
     if (rec.size() > 0) pipe->submit(std::move(rec));
     guard.pipe = nullptr;  // finish() waits for every job
     map = pipe->finish();
   });
-  require_success(name(), stats, p);
-  add_stats(r, stats);
-  r.rhs_evaluations += 13 * stats.steps;  // the per-step re-takes, in the derivative scalar
+  require_success(parallel::name, stats, p);
+  r.steps = stats.steps;
+  r.rejected_steps = stats.rejected_steps;
+  r.rhs_evaluations = stats.rhs_evaluations + 13 * stats.steps;  // the per-step re-takes, in the derivative scalar
   stepwise::extract_result(n, m, p.order, map.data(), r);
   r.diagnostics.push_back(fmt::format("parallel: {} threads ({} workers), nsub {}, tail_nsub {}, reduce {}{}",
                                       workers + 1, workers, nsub, tail_nsub, reduce,
@@ -415,5 +405,9 @@ Result ParallelBackend::propagate(const Dynamics& d, const Problem& p) const {
   return r;
 }
 
-}  // namespace backends
+}  // namespace
+
+std::unique_ptr<SensitivityBackend> create() { return std::make_unique<Backend>(); }
+
+}  // namespace backends::parallel
 SENS_END_NAMESPACE

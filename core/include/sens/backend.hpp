@@ -17,34 +17,49 @@ struct OptionSpec {
   std::string description;
 };
 
+// What a backend is: the one source of its name and description (the plugin entry repeats them
+// from the same constants), the orders it computes, whether it is exact, and its options.
+struct BackendInfo {
+  std::string name;
+  std::string description;
+  std::vector<int> orders;  // of 0, 1, 2
+  bool exact = true;        // the exact derivative of the discrete map (to rounding), not an approximation
+  std::vector<OptionSpec> options;
+};
+
 class SensitivityBackend {
  public:
   virtual ~SensitivityBackend();
+  SensitivityBackend(const SensitivityBackend&) = delete;
+  SensitivityBackend& operator=(const SensitivityBackend&) = delete;
 
-  [[nodiscard]] virtual std::string_view name() const = 0;
-  [[nodiscard]] virtual std::string_view description() const = 0;
-  // The orders (0, 1, 2) this backend computes.
-  [[nodiscard]] virtual std::vector<int> orders() const = 0;
-  // True when the result is the exact derivative of the discrete map (to rounding), false for
-  // approximations such as finite differences.
-  [[nodiscard]] virtual bool exact() const = 0;
-  // True when the backend fills Result::dxf_du for models with controls.
-  [[nodiscard]] virtual bool control_sensitivities() const = 0;
-  [[nodiscard]] virtual std::vector<OptionSpec> options() const = 0;
-
-  // Propagates `problem` through `dynamics`. The caller (sens::propagate) has validated the
-  // problem against the dynamics; the backend validates its own options. Throws sens::Error.
-  [[nodiscard]] virtual Result propagate(const Dynamics& dynamics, const Problem& problem) const = 0;
+  [[nodiscard]] const BackendInfo& info() const noexcept { return m_info; }
+  [[nodiscard]] std::string_view name() const noexcept { return m_info.name; }
+  [[nodiscard]] const std::vector<int>& orders() const noexcept { return m_info.orders; }
+  [[nodiscard]] bool exact() const noexcept { return m_info.exact; }
+  [[nodiscard]] const std::vector<OptionSpec>& options() const noexcept { return m_info.options; }
+  [[nodiscard]] bool computes(int order) const noexcept;
 
  protected:
-  SensitivityBackend() = default;
+  explicit SensitivityBackend(BackendInfo info);
+
+  // The method itself, called by sens::propagate (engine.hpp) only, after it has checked the
+  // problem against the dynamics and this backend (sizes, finiteness, parameter ranges, order) and
+  // resolved the parameters: problem.params holds one value per model parameter. The backend
+  // checks its own options (OptionValues). Throws sens::Error.
+  [[nodiscard]] virtual Result run(const Dynamics& dynamics, const Problem& problem) const = 0;
+
+ private:
+  friend Result propagate(const Dynamics& dynamics, const SensitivityBackend& backend, const Problem& problem);
+  BackendInfo m_info;
 };
 
 // Option values parsed against a backend's OptionSpec list: an unknown key is an Error naming the
 // accepted keys; a missing key takes the documented default.
 class OptionValues {
  public:
-  OptionValues(std::string_view backend, const std::vector<OptionSpec>& specs,
+  OptionValues(const SensitivityBackend& backend, const std::map<std::string, std::string>& given);
+  OptionValues(std::string_view backend_name, const std::vector<OptionSpec>& specs,
                const std::map<std::string, std::string>& given);
   [[nodiscard]] const std::string& str(const std::string& key) const;
   // Parses an integer / double, naming the key, the value and the expected range on failure.

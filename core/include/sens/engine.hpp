@@ -9,12 +9,15 @@
 
 SENS_BEGIN_NAMESPACE
 
-// Checks the problem against the dynamics (sizes, finiteness, tolerances, order) and throws an
-// Error naming the bad value and the expected range.
+// Checks the problem against the dynamics and the backend (sizes, finiteness, parameter values and
+// ranges, tolerances, order) and throws an Error naming the bad value and the expected range.
 void validate(const Dynamics& dynamics, const SensitivityBackend& backend, const Problem& problem);
 
-// validate(), then backend.propagate(), with Result::seconds set to the wall time of the
-// propagation alone.
+// validate(), then the backend's method with the parameters resolved (the model's defaults for an
+// empty Problem::params), then checks of what it returned: the sizes its dimension and order
+// imply, and finite values everywhere (a non-finite STM or STT entry is an Error(integration)
+// naming the entry and the final time). Result::seconds is the wall time of the propagation alone.
+// Safe to call from several threads at once with one dynamics and one backend object.
 [[nodiscard]] Result propagate(const Dynamics& dynamics, const SensitivityBackend& backend, const Problem& problem);
 
 // Integration failures as words, e.g. "step-size underflow at t = 1.2345 s".

@@ -38,11 +38,25 @@
 
 SENS_BEGIN_NAMESPACE
 
+// The values a parameter accepts: [min, max], either end open when its flag is set. The engine
+// refuses any other value, naming the parameter and the range.
+struct ParamRange {
+  double min = -1.7976931348623157e308;  // -DBL_MAX: no lower bound
+  double max = 1.7976931348623157e308;   // DBL_MAX: no upper bound
+  bool min_open = false;                 // true: min itself is excluded
+  bool max_open = false;
+};
+// A positive value (mu, radii, masses).
+inline constexpr ParamRange positive{0.0, 1.7976931348623157e308, true, false};
+// Zero or more.
+inline constexpr ParamRange non_negative{0.0, 1.7976931348623157e308, false, false};
+
 struct ParamSpec {
   const char* name;
   double default_value;
   const char* unit;
   const char* description;
+  ParamRange range = {};  // any finite value unless given
 };
 
 // What the state means, for the tools that need it (orbital elements at the command line).

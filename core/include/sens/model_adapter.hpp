@@ -3,11 +3,9 @@
 #pragma once
 
 #include <array>
-#include <cmath>
+#include <concepts>
 #include <sens/dynamics.hpp>
-#include <sens/error.hpp>
 #include <span>
-#include <string>
 #include <string_view>
 
 SENS_BEGIN_NAMESPACE
@@ -35,17 +33,13 @@ requires detail::ModelConcept<M>
 class ModelDynamics final : public Dynamics {
   static_assert(M::state_dim >= 1, "a model needs at least one state component");
   static_assert(M::control_dim >= 0, "control_dim must not be negative");
-  static constexpr int param_storage = M::param_count > 0 ? M::param_count : 1;
 
  public:
   // `source` is the model header's text and `type_name` its qualified C++ name, for NVRTC.
   explicit ModelDynamics(std::string_view source = {}, std::string_view type_name = {})
-      : m_source(source), m_type_name(type_name) {
-    for (int i = 0; i < M::param_count; ++i) m_params[i] = M::params[i].default_value;
-  }
+      : m_source(source), m_type_name(type_name) {}
 
   std::string_view name() const override { return M::name; }
-  std::string_view description() const override { return M::description; }
   int state_dim() const override { return M::state_dim; }
   int control_dim() const override { return M::control_dim; }
   StateLayout layout() const override { return M::layout; }
@@ -56,33 +50,12 @@ class ModelDynamics final : public Dynamics {
       return {};
     }
   }
-  std::span<const double> parameters() const override {
-    return {m_params.data(), static_cast<std::size_t>(M::param_count)};
-  }
-  void set_parameter(std::string_view pname, double value) override {
-    for (int i = 0; i < M::param_count; ++i) {
-      if (pname == M::params[i].name) {
-        if (!std::isfinite(value)) {
-          throw Error(ErrorKind::invalid_input, "parameter '" + std::string(pname) + "' of model '" + M::name +
-                                                    "' must be finite, but a value of " + std::to_string(value) +
-                                                    " was given");
-        }
-        m_params[i] = value;
-        return;
-      }
-    }
-    std::string accepted;
-    for (int i = 0; i < M::param_count; ++i) accepted += (i ? ", " : "") + std::string(M::params[i].name);
-    throw Error(ErrorKind::not_found,
-                "model '" + std::string(M::name) + "' has no parameter '" + std::string(pname) +
-                    "'; its parameters are: " + (accepted.empty() ? std::string("(none)") : accepted));
-  }
   std::string_view device_source() const override { return m_source; }
   std::string_view device_type_name() const override { return m_type_name; }
 
-#define SENS_DEFINE_RHS(S)                                             \
-  void rhs(double t, const S* x, const S* u, S* dxdt) const override { \
-    M::template rhs<S>(t, x, u, m_params.data(), dxdt);                \
+#define SENS_DEFINE_RHS(S)                                                              \
+  void rhs(double t, const S* x, const S* u, const double* p, S* dxdt) const override { \
+    M::template rhs<S>(t, x, u, p, dxdt);                                               \
   }
   SENS_FOR_EACH_SCALAR(SENS_DEFINE_RHS)
 #undef SENS_DEFINE_RHS
@@ -100,22 +73,22 @@ class ModelDynamics final : public Dynamics {
       return {};
     }
   }
-#define SENS_DEFINE_OUTPUTS(S)                                          \
-  void outputs(double t, const S* x, const S* u, S* y) const override { \
-    if constexpr (detail::ModelWithOutputs<M>) {                        \
-      M::template outputs<S>(t, x, u, m_params.data(), y);              \
-    } else {                                                            \
-      (void)t;                                                          \
-      (void)x;                                                          \
-      (void)u;                                                          \
-      (void)y;                                                          \
-    }                                                                   \
+#define SENS_DEFINE_OUTPUTS(S)                                                           \
+  void outputs(double t, const S* x, const S* u, const double* p, S* y) const override { \
+    if constexpr (detail::ModelWithOutputs<M>) {                                         \
+      M::template outputs<S>(t, x, u, p, y);                                             \
+    } else {                                                                             \
+      (void)t;                                                                           \
+      (void)x;                                                                           \
+      (void)u;                                                                           \
+      (void)p;                                                                           \
+      (void)y;                                                                           \
+    }                                                                                    \
   }
   SENS_FOR_EACH_SCALAR(SENS_DEFINE_OUTPUTS)
 #undef SENS_DEFINE_OUTPUTS
 
  private:
-  std::array<double, param_storage> m_params{};
   std::string_view m_source;
   std::string_view m_type_name;
 };

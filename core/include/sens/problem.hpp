@@ -3,22 +3,35 @@
 
 #include <map>
 #include <sens/config.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/options.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
 
+class Dynamics;
+
 struct Problem {
-  std::vector<double> x0;  // initial state, Dynamics::state_dim() values
-  std::vector<double> u;   // controls held constant over the propagation, control_dim() values
+  std::vector<double> x0;      // initial state, Dynamics::state_dim() values
+  std::vector<double> u;       // controls held constant over the propagation, control_dim() values
+  std::vector<double> params;  // model parameters in the order of parameter_specs(); empty: the defaults
   double t0 = 0.0;
   double tf = 0.0;                             // tf < t0 propagates backwards; tf == t0 returns x0 and identities
   int order = 1;                               // 0: state only, 1: + STM (and dxf/du), 2: + STT
-  IntegratorOptions integrator{};              // rtol = atol = 1e-14 by default (the seed's)
+  IntegratorOptions integrator{};              // rtol = atol = 1e-14 by default (the GPU paper's)
   std::map<std::string, std::string> options;  // backend options, KEY=VALUE as given
   bool record_mesh = false;                    // fill Result::mesh_t / mesh_h
 };
+
+// Sets parameter `name` of the model in problem.params (filling in the model's defaults first when
+// params is empty); throws Error(not_found) for an unknown name and Error(invalid_input) for a
+// value outside the parameter's range.
+void set_parameter(Problem& problem, const Dynamics& dynamics, std::string_view name, double value);
+
+// The parameter values a propagation of `problem` uses: problem.params, or the model's defaults
+// when it is empty.
+[[nodiscard]] std::vector<double> parameter_values(const Dynamics& dynamics, const Problem& problem);
 
 struct Result {
   int n = 0;  // state dimension

@@ -1,26 +1,35 @@
 // Not broken as a plugin, wrong as a backend: it claims to be exact but perturbs one STM entry by
 // a relative 1e-9, so `sens validate` must report it as a MISMATCH and exit non-zero.
+#include <memory>
 #include <sens/backends/variational.hpp>
+#include <sens/engine.hpp>
 #include <sens/plugin/define.hpp>
 
+namespace skewed {
+
+inline constexpr const char* name = "skewed";
+inline constexpr const char* description = "variational with STM[0][0] off by 1e-9 (test backend)";
+
 namespace {
-class Skewed final : public sens::SensitivityBackend {
+class Backend final : public sens::SensitivityBackend {
  public:
-  std::string_view name() const override { return "skewed"; }
-  std::string_view description() const override { return "variational with STM[0][0] off by 1e-9 (test backend)"; }
-  std::vector<int> orders() const override { return {0, 1, 2}; }
-  bool exact() const override { return true; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<sens::OptionSpec> options() const override { return m_inner.options(); }
-  sens::Result propagate(const sens::Dynamics& d, const sens::Problem& p) const override {
-    sens::Result r = m_inner.propagate(d, p);
+  Backend() : Backend(sens::backends::variational::create()) {}
+  explicit Backend(std::unique_ptr<sens::SensitivityBackend> inner)
+      : SensitivityBackend({skewed::name, skewed::description, {0, 1, 2}, true, inner->options()}),
+        m_inner(std::move(inner)) {}
+  sens::Result run(const sens::Dynamics& d, const sens::Problem& p) const override {
+    sens::Result r = sens::propagate(d, *m_inner, p);
     if (!r.stm.empty()) r.stm[0] *= 1.0 + 1e-9;
     return r;
   }
 
  private:
-  sens::backends::VariationalBackend m_inner;
+  std::unique_ptr<sens::SensitivityBackend> m_inner;
 };
 }  // namespace
 
-SENS_DEFINE_BACKEND_PLUGIN(Skewed, "skewed", "variational with STM[0][0] off by 1e-9 (test backend)")
+std::unique_ptr<sens::SensitivityBackend> create() { return std::make_unique<Backend>(); }
+
+}  // namespace skewed
+
+SENS_DEFINE_BACKEND_PLUGIN(skewed)

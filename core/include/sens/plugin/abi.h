@@ -7,7 +7,7 @@
  * Lifetime: `create` returns a new object (a sens::Dynamics* for a model, a
  * sens::SensitivityBackend* for a backend) that must be passed back to the same plugin's
  * `destroy`; the host keeps the library loaded as long as any such object lives (see
- * sens/plugin/loader.hpp). `create` never throws: on failure it returns NULL and writes a
+ * sens/plugin/registry.hpp). `create` never throws: on failure it returns NULL and writes a
  * message of at most error_size bytes (NUL included) into `error`.
  * Threads: `create` and `destroy` may be called from any thread, never concurrently on the same
  * object. */

@@ -1,9 +1,11 @@
 // sens: macros that turn a model or a backend into a plugin (used by the shims in plugins/).
 //
 //   SENS_DEFINE_MODEL_PLUGIN(sens::models::TwoBody, two_body_source, "sens::models::TwoBody")
-//   SENS_DEFINE_BACKEND_PLUGIN(sens::backends::VariationalBackend, "variational", "one line")
+//   SENS_DEFINE_BACKEND_PLUGIN(sens::backends::variational)
 //
-// Each defines the single exported entry symbol. Exceptions are caught inside the plugin and
+// Each defines the single exported entry symbol. The entry's name and description are the
+// model's (M::name, M::description) or the backend's (its namespace's `name` and `description`,
+// which its BackendInfo uses too): one source each. Exceptions are caught inside the plugin and
 // reported through the error buffer; they never cross the C boundary.
 #pragma once
 
@@ -16,9 +18,7 @@
 #include <sens/dynamics.hpp>
 #include <sens/model_adapter.hpp>
 
-#define SENS_STRINGIFY_(x) #x
-#define SENS_STRINGIFY(x) SENS_STRINGIFY_(x)
-#define SENS_BUILD_INFO "sens " SENS_STRINGIFY(SENS_VERSION) ", " __VERSION__
+#define SENS_BUILD_INFO "sens " SENS_VERSION_STRING ", " __VERSION__
 
 namespace sens::detail {
 template <class Make>
@@ -47,14 +47,15 @@ void* guarded_create(Make&& make, char* error, std::size_t error_size) noexcept 
       SENS_ABI_VERSION, SENS_PLUGIN_MODEL,   ModelType::name,     ModelType::description,                            \
       SENS_BUILD_INFO,  &sens_plugin_create, &sens_plugin_destroy};
 
-#define SENS_DEFINE_BACKEND_PLUGIN(BackendType, backend_name, backend_description)                                    \
-  namespace {                                                                                                         \
-  void* sens_plugin_create(char* error, size_t error_size) {                                                          \
-    return ::sens::detail::guarded_create([] { return static_cast<::sens::SensitivityBackend*>(new BackendType()); }, \
-                                          error, error_size);                                                         \
-  }                                                                                                                   \
-  void sens_plugin_destroy(void* object) { delete static_cast<::sens::SensitivityBackend*>(object); }                 \
-  }                                                                                                                   \
-  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v sens_plugin_entry = {                                       \
-      SENS_ABI_VERSION, SENS_PLUGIN_BACKEND, backend_name,        backend_description,                                \
+#define SENS_DEFINE_BACKEND_PLUGIN(backend_namespace)                                                          \
+  namespace {                                                                                                  \
+  void* sens_plugin_create(char* error, size_t error_size) {                                                   \
+    return ::sens::detail::guarded_create(                                                                     \
+        [] { return static_cast<::sens::SensitivityBackend*>(backend_namespace::create().release()); }, error, \
+        error_size);                                                                                           \
+  }                                                                                                            \
+  void sens_plugin_destroy(void* object) { delete static_cast<::sens::SensitivityBackend*>(object); }          \
+  }                                                                                                            \
+  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v sens_plugin_entry = {                                \
+      SENS_ABI_VERSION, SENS_PLUGIN_BACKEND, backend_namespace::name, backend_namespace::description,          \
       SENS_BUILD_INFO,  &sens_plugin_create, &sens_plugin_destroy};

@@ -67,6 +67,31 @@ struct ScalarTraits<HyperPair> {
 
 SENS_HD constexpr double value(double x) { return x; }
 
+// Doubles in S when S is a sens scalar laid out as a plain array of doubles on which s * x and
+// x + y (s a double) act part by part with exactly the double operations of the value part
+// (std::complex<double>, Dual, HyperDual, HyperPair), else 0. Code that only forms such linear
+// combinations (the Runge-Kutta stage sums) may then run on the flat double array: the same bits,
+// one tight vectorisable loop instead of a loop over small structs and their temporaries.
+template <class S>
+struct FlatParts {
+  static constexpr int value = 0;
+};
+template <int N>
+struct FlatParts<Dual<N>> {
+  static constexpr int value = 1 + N;
+  static_assert(sizeof(Dual<N>) == value * sizeof(double), "Dual<N> must be a plain array of doubles");
+};
+template <int N>
+struct FlatParts<HyperDual<N>> {
+  static constexpr int value = 1 + N + N * (N + 1) / 2;
+  static_assert(sizeof(HyperDual<N>) == value * sizeof(double), "HyperDual<N> must be a plain array of doubles");
+};
+template <>
+struct FlatParts<HyperPair> {
+  static constexpr int value = 4;
+  static_assert(sizeof(HyperPair) == 4 * sizeof(double), "HyperPair must be a plain array of doubles");
+};
+
 #ifndef __CUDACC_RTC__
 
 // The complex step carries its derivative in the imaginary part; width 0 because it is not a
@@ -83,6 +108,11 @@ struct ScalarTraits<std::complex<double>> {
 };
 
 inline double value(const std::complex<double>& x) { return x.real(); }
+
+template <>
+struct FlatParts<std::complex<double>> {
+  static constexpr int value = 2;  // std::complex<double> is array-compatible ([complex.numbers])
+};
 
 // True when both the real and the imaginary part are finite.
 inline bool isfinite(const std::complex<double>& x) { return std::isfinite(x.real()) && std::isfinite(x.imag()); }

@@ -1,216 +1,183 @@
-// sens: composition of state transition matrices (STM) and tensors (STT) along a trajectory.
+// sens: the sensitivity maps of trajectory segments and their chain rule (the GPU paper, Arora,
+// Russell and Vuduc, Eq. 4 and 5), the one product the per-step backends (`parallel`, `cuda`)
+// compose with.
 //
-// For the flow x(t_b) = F_b(x(t_a)) over [t_a, t_b] write phi_b = dF_b/dx (n x n) and
-// psi_b = d^2 F_b / dx^2 (n x n x n); likewise phi_a, psi_a for an earlier segment. The map of the
-// concatenation (a first, then b) follows from the chain rule (seed paper, Arora, Russell and Vuduc,
-// "Fast sensitivity computations for trajectory optimization", Eq. 4 and Eq. 5):
+// For the flow x(t_b) = F_b(x(t_a)) over [t_a, t_b] write phi_b = dF_b/dx (w x w) and
+// psi_b = d^2 F_b / dx^2 (w x w x w); likewise phi_a, psi_a for an earlier segment. The map of
+// "a first, then b" follows from the chain rule:
 //
 //   phi_ij  = sum_l  phi_b_il phi_a_lj                                                   (Eq. 4)
 //   psi_ijk = sum_l  phi_b_il psi_a_ljk  +  sum_{l,m} psi_b_ilm phi_a_lj phi_a_mk        (Eq. 5)
 //
-// so that the per-step maps, computed in parallel once the state trajectory is known, reduce to
-// the map of the whole trajectory; the reduction is associative, hence can be done as a tree.
+// Controls held constant are extra variables with du/dt = 0: a segment's map acts on z = (x, u),
+// w = n + m, as the matrix [Phi_x Phi_u; 0 I] and the tensor whose rows i >= n vanish; products of
+// such extended maps are extended maps, and STM = rows/columns < n, dxf/du = rows < n, columns
+// >= n, STT = indices < n.
 //
-// Storage: dense and row-major, phi[i*n + j] = d x_i / d x0_j and
-// psi[i*n*n + j*n + k] = d^2 x_i / d x0_j d x0_k (symmetric in j, k for a smooth flow).
+// Storage, one contiguous block of map_size(w, order) doubles: D = phi - I, d[i*w + j] (w*w),
+// followed for order 2 by psi[i*w*w + j*w + k] (w*w*w, symmetric in j, k).
 //
-// The per-element maths is in SENS_HD functions over raw pointers (for CUDA kernels); the
-// containers below them are host-only and absent under NVRTC.
+// Why D = phi - I and not phi: a step's STM is I + O(h). Stored as phi, its O(h) part is rounded
+// to the absolute precision of 1 (1e-16), a relative error of 1e-16 / |h f_x| in the part that
+// carries the information; over 1e4 steps of an eccentric orbit those errors, amplified by the
+// along-track growth of the STM, cost three orders of magnitude (7.9e-10 against `dual` after
+// 100 revolutions of the seed orbit, measured). Carried as D, every product keeps the relative
+// precision of its small parts (the expm1 idea):
+//   (I + Db)(I + Da) = I + (Da + Db + Db Da)                                         (Eq. 4)
+//   psi = psi_a + Db psi_a + psi_b[I + Da, I + Da]                                  (Eq. 5)
+// and I is added once, when the result is read.
+//
+// NVRTC-safe: no standard header, every function SENS_HD (the GPU folds with the entry functions).
+// The textbook phi form is kept only as a test oracle (tests/support/compose_oracle.hpp).
 #pragma once
 
 #include <sens/config.hpp>
 
 SENS_BEGIN_NAMESPACE
 
-// phi_out = phi_b * phi_a (Eq. 4): the STM of "a first, then b". n^3 multiply-adds. phi_out must
-// not alias an input.
-SENS_HD inline void compose_stm(int n, const double* phi_b, const double* phi_a, double* phi_out) {
-  for (int i = 0; i < n; ++i) {
-    double* __restrict__ out = phi_out + i * n;
-    for (int j = 0; j < n; ++j) out[j] = 0.0;
-    for (int l = 0; l < n; ++l) {
-      const double b = phi_b[i * n + l];
-      const double* __restrict__ a = phi_a + l * n;
-      for (int j = 0; j < n; ++j) out[j] += b * a[j];
+// Doubles in one map of the extended dimension w: D (w^2), and psi (w^3) for order 2.
+SENS_HD constexpr int map_size(int w, int order) { return order == 2 ? w * w + w * w * w : w * w; }
+
+// The map of a zero-length segment: D = 0 (phi = I), psi = 0.
+SENS_HD inline void identity_map(int w, int order, double* m) {
+  for (int i = 0; i < map_size(w, order); ++i) m[i] = 0.0;
+}
+
+// out = later o earlier in the D = phi - I form (seed Eq. 4, and Eq. 5 for order 2):
+//   D   = Da + Db + Db Da
+//   psi_ijk = psi_a_ijk + sum_l Db_il psi_a_ljk + V_ijk,
+//   V_ijk = sum_{l,m} psi_b_ilm (I + Da)_lj (I + Da)_mk = (I + Da)^T W_i, W_i = psi_b_i (I + Da),
+// each product with I + Da done as "x + Da x" so that no 1 + small is ever rounded.
+// The entries are computed by the three functions below, shared by the serial compose_map and
+// the GPU's cooperative sequential fold (one thread per entry), so both do the same arithmetic.
+
+// D entry e = i*w + j.
+SENS_HD inline double compose_d_entry(int w, const double* db, const double* da, int e) {
+  const int i = e / w, j = e % w;
+  double s = 0.0;
+  for (int l = 0; l < w; ++l) s += db[i * w + l] * da[l * w + j];
+  return da[e] + db[e] + s;
+}
+
+// W entry q = (i*w + l)*w + k: psi_b_ilk + sum_m psi_b_ilm Da_mk.
+SENS_HD inline double compose_w_entry(int w, const double* psi_b, const double* da, int q) {
+  const int k = q % w;
+  const double* row = psi_b + (q - k);
+  double s = 0.0;
+  for (int m = 0; m < w; ++m) s += row[m] * da[m * w + k];
+  return row[k] + s;
+}
+
+// psi entry (i, j, k), given the slab W_i (w x w, W_i[l*w + k]).
+SENS_HD inline double compose_psi_entry(int w, const double* db, const double* psi_a, const double* da,
+                                        const double* wi, int i, int j, int k) {
+  double s1 = 0.0, s2 = 0.0;
+  for (int l = 0; l < w; ++l) {
+    s1 += db[i * w + l] * psi_a[(l * w + j) * w + k];  // Db psi_a
+    s2 += da[l * w + j] * wi[l * w + k];               // Da^T W_i
+  }
+  return psi_a[(i * w + j) * w + k] + s1 + (wi[j * w + k] + s2);
+}
+
+// Cost: order 1 w^3, order 2 3 w^4 + w^3 multiply-adds. out must not alias an input.
+SENS_HD inline void compose_map(int w, int order, const double* later, const double* earlier, double* out) {
+  const double* db = later;
+  const double* da = earlier;
+  if (order == 2) {
+    const int ww = w * w;
+    double* wi = out;  // scratch slab W_i lives in the D slot, which is written last
+    for (int i = 0; i < w; ++i) {
+      for (int q = 0; q < ww; ++q) wi[q] = compose_w_entry(w, later + ww, da, i * ww + q);
+      for (int j = 0; j < w; ++j)
+        for (int k = 0; k < w; ++k)
+          out[ww + (i * w + j) * w + k] = compose_psi_entry(w, db, earlier + ww, da, wi, i, j, k);
     }
+  }
+  for (int e = 0; e < w * w; ++e) out[e] = compose_d_entry(w, db, da, e);
+}
+
+// compose_map for a width W known at compile time, with bit for bit the same result: every
+// output entry is the same sum, its terms added in the same order (l, then m, ascending) from the
+// same 0.0 start and finished with the same two additions. Only the loop nest differs: the
+// innermost loop runs over the last index (k, or j for D), along contiguous memory and across
+// independent entries, so that the compiler unrolls it and vectorises it without reassociating
+// any sum (which -ffp-contract=off and the absence of -ffast-math forbid anyway). This is the
+// host's product (`parallel`); the GPU, one thread per entry, keeps the entry functions above.
+// At W = 6 it is 1.15x (order 2) and 1.5x (order 1) faster than compose_map on the 2-core dev VM
+// (sens_stepwise_bench; 1.24x at order 2 with SENS_NATIVE). out must not alias an input.
+template <int W>
+SENS_HD inline void compose_map_fixed(int order, const double* later, const double* earlier, double* out) {
+  constexpr int WW = W * W;
+  const double* db = later;
+  const double* da = earlier;
+  if (order == 2) {
+    const double* psi_b = later + WW;
+    const double* psi_a = earlier + WW;
+    double* psi = out + WW;
+    double wi[WW];
+    for (int i = 0; i < W; ++i) {
+      for (int l = 0; l < W; ++l) {  // W_i[l][k] = psi_b_ilk + sum_m psi_b_ilm Da_mk
+        const double* row = psi_b + (i * W + l) * W;
+        double s[W];
+        for (int k = 0; k < W; ++k) s[k] = 0.0;
+        for (int m = 0; m < W; ++m) {
+          const double c = row[m];
+          for (int k = 0; k < W; ++k) s[k] += c * da[m * W + k];
+        }
+        for (int k = 0; k < W; ++k) wi[l * W + k] = row[k] + s[k];
+      }
+      for (int j = 0; j < W; ++j) {  // psi_ijk = (psi_a_ijk + (Db psi_a)_ijk) + (W_i_jk + (Da^T W_i)_jk)
+        double s1[W], s2[W];
+        for (int k = 0; k < W; ++k) s1[k] = s2[k] = 0.0;
+        for (int l = 0; l < W; ++l) {
+          const double b = db[i * W + l], a = da[l * W + j];
+          const double* pa = psi_a + (l * W + j) * W;
+          const double* wl = wi + l * W;
+          for (int k = 0; k < W; ++k) {
+            s1[k] += b * pa[k];
+            s2[k] += a * wl[k];
+          }
+        }
+        const double* pa = psi_a + (i * W + j) * W;
+        for (int k = 0; k < W; ++k) psi[(i * W + j) * W + k] = pa[k] + s1[k] + (wi[j * W + k] + s2[k]);
+      }
+    }
+  }
+  for (int i = 0; i < W; ++i) {  // D_ij = (Da_ij + Db_ij) + sum_l Db_il Da_lj
+    double s[W];
+    for (int j = 0; j < W; ++j) s[j] = 0.0;
+    for (int l = 0; l < W; ++l) {
+      const double c = db[i * W + l];
+      for (int j = 0; j < W; ++j) s[j] += c * da[l * W + j];
+    }
+    for (int j = 0; j < W; ++j) out[i * W + j] = da[i * W + j] + db[i * W + j] + s[j];
   }
 }
 
-// STM and STT of "a first, then b" (Eq. 4 and Eq. 5). No output may alias an input.
-//
-// The double sum of Eq. 5 is done in two contractions per output slab i, O(n^4) in total instead
-// of O(n^5):  W_lk = sum_m psi_b_ilm phi_a_mk  (W = psi_b_i phi_a), then
-// sum_l phi_a_lj W_lk = (phi_a^T W)_jk. W lives in phi_out, which is computed last, so no scratch
-// memory is needed. Cost: 3 n^4 + n^3 multiply-adds.
-SENS_HD inline void compose_stt(int n, const double* phi_b, const double* psi_b, const double* phi_a,
-                                const double* psi_a, double* phi_out, double* psi_out) {
-  const int nn = n * n;
-  {
-    double* __restrict__ w = phi_out;  // scratch W, n x n (scoped: phi_out is written below)
-    for (int i = 0; i < n; ++i) {
-      const double* psi_bi = psi_b + i * nn;
-      for (int l = 0; l < n; ++l) {
-        double* __restrict__ wl = w + l * n;
-        for (int k = 0; k < n; ++k) wl[k] = 0.0;
-        for (int m = 0; m < n; ++m) {
-          const double s = psi_bi[l * n + m];
-          const double* __restrict__ am = phi_a + m * n;
-          for (int k = 0; k < n; ++k) wl[k] += s * am[k];
-        }
-      }
-      for (int j = 0; j < n; ++j) {
-        double* __restrict__ out = psi_out + i * nn + j * n;
-        for (int k = 0; k < n; ++k) out[k] = 0.0;
-        for (int l = 0; l < n; ++l) {
-          const double bl = phi_b[i * n + l];   // first term of Eq. 5
-          const double alj = phi_a[l * n + j];  // second term
-          const double* __restrict__ psi_alj = psi_a + l * nn + j * n;
-          const double* __restrict__ wl = w + l * n;
-          for (int k = 0; k < n; ++k) out[k] += bl * psi_alj[k] + alj * wl[k];
-        }
-      }
-    }
+SENS_HD inline void copy_map(int w, int order, const double* from, double* to) {
+  for (int i = 0; i < map_size(w, order); ++i) to[i] = from[i];
+}
+
+// The sequential fold of `count` >= 1 consecutive maps stored back to back in time order:
+// out = maps[count-1] o ... o maps[0], each product "step map o running product" (compose_map),
+// so that the right factor of every product is the running product and the left one a single
+// step's near-identity map (docs/gpu.md, "Accuracy"). tmp: map_size scratch; out must not alias
+// maps or tmp. This is the first level of reduce=chunked: the GPU's sens_chunks does the same
+// products with one block per chunk and one thread per output entry (the compose_*_entry
+// functions above), and `parallel` the same products (compose_map_fixed) as each step's map is
+// made, without storing the maps; the tests rebuild the GPU's result with it.
+SENS_HD inline void fold_range(int w, int order, const double* maps, long long count, double* out, double* tmp) {
+  const int ms = map_size(w, order);
+  double* acc = out;
+  double* next = tmp;
+  copy_map(w, order, maps, acc);
+  for (long long j = 1; j < count; ++j) {
+    compose_map(w, order, maps + j * ms, acc, next);
+    double* t = acc;
+    acc = next;
+    next = t;
   }
-  compose_stm(n, phi_b, phi_a, phi_out);
+  if (acc != out) copy_map(w, order, acc, out);
 }
 
 SENS_END_NAMESPACE
-
-#if !defined(__CUDACC_RTC__)
-
-#include <cstddef>
-#include <stdexcept>
-#include <string>
-#include <utility>
-#include <vector>
-
-SENS_BEGIN_NAMESPACE
-
-// The sensitivity map of one trajectory segment: its STM (order 1) or STM and STT (order 2).
-struct SensitivityMap {
-  int n = 0;
-  int order = 1;            // 1: phi only (psi empty); 2: phi and psi
-  std::vector<double> phi;  // n*n, row-major
-  std::vector<double> psi;  // n*n*n for order 2, empty for order 1
-
-  // The map of a zero-length segment: phi = I, psi = 0.
-  static SensitivityMap identity(int n, int order);
-};
-
-namespace detail {
-
-inline std::string map_shape(const SensitivityMap& m) {
-  return "(n = " + std::to_string(m.n) + ", order = " + std::to_string(m.order) +
-         ", phi.size() = " + std::to_string(m.phi.size()) + ", psi.size() = " + std::to_string(m.psi.size()) + ")";
-}
-
-// Throws std::invalid_argument unless m is a well-formed map; `what` names it in the message.
-inline void check_map(const SensitivityMap& m, const char* where, const std::string& what) {
-  const std::size_t n = m.n > 0 ? static_cast<std::size_t>(m.n) : 0;
-  const bool ok = m.n >= 1 && (m.order == 1 || m.order == 2) && m.phi.size() == n * n &&
-                  m.psi.size() == (m.order == 2 ? n * n * n : 0);
-  if (!ok)
-    throw std::invalid_argument(std::string(where) + ": " + what +
-                                " is malformed: expected n >= 1, order 1 or 2, phi.size() = n^2 and psi.size() = n^3 "
-                                "(order 2) or 0 (order 1), but got " +
-                                map_shape(m));
-}
-
-}  // namespace detail
-
-inline SensitivityMap SensitivityMap::identity(int n, int order) {
-  if (n < 1)
-    throw std::invalid_argument("sens::SensitivityMap::identity: n must be >= 1, but a value of " + std::to_string(n) +
-                                " was detected instead");
-  if (order != 1 && order != 2)
-    throw std::invalid_argument("sens::SensitivityMap::identity: order must be in the [1, 2] range, but a value of " +
-                                std::to_string(order) + " was detected instead");
-  SensitivityMap m;
-  m.n = n;
-  m.order = order;
-  const std::size_t un = static_cast<std::size_t>(n);
-  m.phi.assign(un * un, 0.0);
-  for (std::size_t i = 0; i < un; ++i) m.phi[i * un + i] = 1.0;
-  if (order == 2) m.psi.assign(un * un * un, 0.0);
-  return m;
-}
-
-// out = later o earlier, reusing out's storage (no allocation once out has the right size).
-// out must be a different object from both inputs. Inputs are checked (same n and order).
-inline void compose_into(const SensitivityMap& later, const SensitivityMap& earlier, SensitivityMap& out) {
-  detail::check_map(later, "sens::compose", "the later map");
-  detail::check_map(earlier, "sens::compose", "the earlier map");
-  if (later.n != earlier.n || later.order != earlier.order)
-    throw std::invalid_argument(
-        "sens::compose: the maps must have the same dimension and order, but the later map is " +
-        detail::map_shape(later) + " and the earlier map is " + detail::map_shape(earlier));
-  if (&out == &later || &out == &earlier)
-    throw std::invalid_argument("sens::compose_into: out must not be one of the inputs");
-  const std::size_t n = static_cast<std::size_t>(later.n);
-  out.n = later.n;
-  out.order = later.order;
-  out.phi.resize(n * n);
-  if (later.order == 2) {
-    out.psi.resize(n * n * n);
-    compose_stt(later.n, later.phi.data(), later.psi.data(), earlier.phi.data(), earlier.psi.data(), out.phi.data(),
-                out.psi.data());
-  } else {
-    out.psi.clear();
-    compose_stm(later.n, later.phi.data(), earlier.phi.data(), out.phi.data());
-  }
-}
-
-// The map of "earlier, then later".
-inline SensitivityMap compose(const SensitivityMap& later, const SensitivityMap& earlier) {
-  SensitivityMap out;
-  compose_into(later, earlier, out);
-  return out;
-}
-
-namespace detail {
-inline void check_sequence(const std::vector<SensitivityMap>& maps, const char* where) {
-  if (maps.empty()) throw std::invalid_argument(std::string(where) + ": the sequence of maps is empty");
-  for (std::size_t k = 0; k < maps.size(); ++k) {
-    check_map(maps[k], where, "map " + std::to_string(k));
-    if (maps[k].n != maps[0].n || maps[k].order != maps[0].order)
-      throw std::invalid_argument(std::string(where) +
-                                  ": all maps must have the same dimension and order, but map 0 is " +
-                                  map_shape(maps[0]) + " and map " + std::to_string(k) + " is " + map_shape(maps[k]));
-  }
-}
-}  // namespace detail
-
-// maps[m-1] o ... o maps[1] o maps[0], left to right in time, composed one by one.
-inline SensitivityMap sequential_product(const std::vector<SensitivityMap>& maps_in_time_order) {
-  detail::check_sequence(maps_in_time_order, "sens::sequential_product");
-  SensitivityMap acc = maps_in_time_order[0], tmp;
-  for (std::size_t k = 1; k < maps_in_time_order.size(); ++k) {
-    compose_into(maps_in_time_order[k], acc, tmp);
-    std::swap(acc, tmp);
-  }
-  return acc;
-}
-
-// The same product as a balanced pairwise tree: each level composes neighbours (2k+1) o (2k), an odd
-// last map is carried up unchanged. Same result as sequential_product up to rounding (composition
-// is associative); log2(m) levels, each of which could run in parallel.
-inline SensitivityMap tree_product(const std::vector<SensitivityMap>& maps_in_time_order) {
-  detail::check_sequence(maps_in_time_order, "sens::tree_product");
-  std::vector<SensitivityMap> level = maps_in_time_order;
-  SensitivityMap tmp;
-  while (level.size() > 1) {
-    std::size_t kept = 0;
-    std::size_t i = 0;
-    for (; i + 1 < level.size(); i += 2) {
-      compose_into(level[i + 1], level[i], tmp);
-      std::swap(level[kept++], tmp);  // level[kept] (kept <= i) is consumed; its storage is reused
-    }
-    if (i < level.size()) std::swap(level[kept++], level[i]);
-    level.resize(kept);
-  }
-  return std::move(level[0]);
-}
-
-SENS_END_NAMESPACE
-
-#endif  // !defined(__CUDACC_RTC__)

@@ -32,8 +32,9 @@ struct Cr3bp {
   static constexpr int state_dim = 6;
   static constexpr int control_dim = 0;
   static constexpr int param_count = 1;
-  static constexpr ParamSpec params[param_count] = {
-      {"mu", 0.01215058560962404, "1", "mass ratio m2 / (m1 + m2) of the primaries (Earth-Moon)"}};
+  static constexpr ParamSpec params[param_count] = {{"mu", 0.01215058560962404, "1",
+                                                     "mass ratio m2 / (m1 + m2) of the primaries (Earth-Moon)",
+                                                     ParamRange{0.0, 0.5, true, false}}};
   static constexpr StateLayout layout = StateLayout::generic;
 
   template <class T>

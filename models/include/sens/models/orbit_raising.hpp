@@ -35,8 +35,8 @@ struct OrbitRaising {
   static constexpr int control_dim = 1;
   static constexpr int param_count = 2;
   static constexpr ParamSpec params[param_count] = {
-      {"thrust", 0.01, "LU/TU^2", "constant thrust acceleration T"},
-      {"mu", 1.0, "LU^3/TU^2", "gravitational parameter of the central body"}};
+      {"thrust", 0.01, "LU/TU^2", "constant thrust acceleration T", non_negative},
+      {"mu", 1.0, "LU^3/TU^2", "gravitational parameter of the central body", positive}};
   static constexpr StateLayout layout = StateLayout::generic;
 
   template <class T>

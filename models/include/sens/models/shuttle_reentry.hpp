@@ -89,9 +89,9 @@ struct ShuttleReentry {
     p_hr
   };
   static constexpr ParamSpec params[param_count] = {
-      {"weight", 203000.0, "lb", "vehicle weight (Betts Ex. 6.1); mass = weight / g0"},
-      {"g0", 32.174, "ft/s^2", "standard gravity converting weight to mass (Betts Ex. 6.1)"},
-      {"S", 2690.0, "ft^2", "aerodynamic reference area (Betts Ex. 6.1)"},
+      {"weight", 203000.0, "lb", "vehicle weight (Betts Ex. 6.1); mass = weight / g0", positive},
+      {"g0", 32.174, "ft/s^2", "standard gravity converting weight to mass (Betts Ex. 6.1)", positive},
+      {"S", 2690.0, "ft^2", "aerodynamic reference area (Betts Ex. 6.1)", positive},
       {"a0", -0.20704, "1", "lift coefficient C_L = a0 + a1 alpha_hat, alpha_hat in deg (Betts Ex. 6.1)"},
       {"a1", 0.029244, "1/deg", "lift-curve slope of C_L (Betts Ex. 6.1)"},
       {"b0", 0.07854, "1", "drag coefficient C_D = b0 + b1 alpha_hat + b2 alpha_hat^2 (Betts Ex. 6.1)"},
@@ -101,10 +101,10 @@ struct ShuttleReentry {
       {"c1", -0.19213774e-1, "1/deg", "linear term of q_a (Betts Ex. 6.1)"},
       {"c2", 0.21286289e-3, "1/deg^2", "quadratic term of q_a (Betts Ex. 6.1)"},
       {"c3", -0.10117249e-5, "1/deg^3", "cubic term of q_a (Betts Ex. 6.1)"},
-      {"mu", 0.14076539e17, "ft^3/s^2", "Earth's gravitational parameter, g = mu / r^2 (Betts Ex. 6.1)"},
-      {"Re", 20902900.0, "ft", "Earth's radius, r = h + Re (Betts Ex. 6.1)"},
-      {"rho0", 0.002378, "slug/ft^3", "sea-level density, rho = rho0 exp(-h / h_r) (Betts Ex. 6.1)"},
-      {"h_r", 23800.0, "ft", "density scale height (Betts Ex. 6.1)"}};
+      {"mu", 0.14076539e17, "ft^3/s^2", "Earth's gravitational parameter, g = mu / r^2 (Betts Ex. 6.1)", positive},
+      {"Re", 20902900.0, "ft", "Earth's radius, r = h + Re (Betts Ex. 6.1)", positive},
+      {"rho0", 0.002378, "slug/ft^3", "sea-level density, rho = rho0 exp(-h / h_r) (Betts Ex. 6.1)", non_negative},
+      {"h_r", 23800.0, "ft", "density scale height (Betts Ex. 6.1)", positive}};
   static constexpr StateLayout layout = StateLayout::generic;
 
   template <class T>

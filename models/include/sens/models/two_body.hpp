@@ -18,7 +18,7 @@ struct TwoBody {
   static constexpr int control_dim = 0;
   static constexpr int param_count = 1;
   static constexpr ParamSpec params[param_count] = {
-      {"mu", 398600.4418, "km^3/s^2", "gravitational parameter GM of the central body"}};
+      {"mu", 398600.4418, "km^3/s^2", "gravitational parameter GM of the central body", positive}};
   static constexpr StateLayout layout = StateLayout::cartesian_mu;
 
   template <class T>

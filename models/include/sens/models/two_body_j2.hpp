@@ -34,9 +34,9 @@ struct TwoBodyJ2 {
   static constexpr int control_dim = 0;
   static constexpr int param_count = 3;
   static constexpr ParamSpec params[param_count] = {
-      {"mu", 398600.4418, "km^3/s^2", "gravitational parameter GM of the central body"},
+      {"mu", 398600.4418, "km^3/s^2", "gravitational parameter GM of the central body", positive},
       {"j2", 1.08262668e-3, "1", "second zonal harmonic coefficient J2 (unnormalised)"},
-      {"radius", 6378.137, "km", "reference (equatorial) radius R of the J2 term"}};
+      {"radius", 6378.137, "km", "reference (equatorial) radius R of the J2 term", positive}};
   static constexpr StateLayout layout = StateLayout::cartesian_mu;
 
   template <class T>

@@ -71,6 +71,7 @@ struct InitialGuess {
 struct OcpProblem {
   std::string name;
   std::shared_ptr<const Dynamics> dynamics;
+  std::vector<double> params;        // the model's parameter values (parameter_specs() order); empty: the defaults
   std::vector<double> x_lo, x_hi;    // state box, every node
   std::vector<double> u_lo, u_hi;    // control box, every collocation node
   std::vector<double> x0_lo, x0_hi;  // initial state box (equal bounds: fixed)

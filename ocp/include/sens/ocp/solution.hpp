@@ -18,6 +18,7 @@
 #include <sens/dynamics.hpp>
 #include <sens/integrator/rk87.hpp>
 #include <sens/ocp/lgr.hpp>
+#include <sens/ocp/problem.hpp>
 #include <string>
 #include <vector>
 
@@ -71,7 +72,7 @@ struct Discrepancy {
 
 // Propagates the interpolated optimal controls with RK8(7)13M (relative and absolute tolerances
 // `tol`, absolute scaled by each state's magnitude along the solution), node to node.
-[[nodiscard]] Discrepancy discrepancy(const Dynamics& dynamics, const OcpSolution& sol, double tol = 1e-12);
+[[nodiscard]] Discrepancy discrepancy(const OcpProblem& problem, const OcpSolution& sol, double tol = 1e-12);
 
 }  // namespace ocp
 SENS_END_NAMESPACE

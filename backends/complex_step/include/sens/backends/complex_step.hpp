@@ -8,21 +8,16 @@
 // must be analytic in their state (no abs() of state-dependent values).
 #pragma once
 
+#include <memory>
 #include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE
-namespace backends {
+namespace backends::complex_step {
 
-class ComplexStepBackend final : public SensitivityBackend {
- public:
-  std::string_view name() const override { return "complex-step"; }
-  std::string_view description() const override;
-  std::vector<int> orders() const override { return {1}; }
-  bool exact() const override { return false; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<OptionSpec> options() const override;
-  Result propagate(const Dynamics& dynamics, const Problem& problem) const override;
-};
+inline constexpr const char* name = "complex-step";
+inline constexpr const char* description =
+    "complex-step derivatives of the whole propagation, one std::complex<double> run per input (first order)";
+[[nodiscard]] std::unique_ptr<SensitivityBackend> create();
 
-}  // namespace backends
+}  // namespace backends::complex_step
 SENS_END_NAMESPACE

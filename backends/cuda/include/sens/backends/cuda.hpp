@@ -1,31 +1,34 @@
-// sens backend `cuda`: the seed's heterogeneous CPU + GPU algorithm (Arora, Russell, Vuduc).
+// sens backend `cuda`: the GPU paper's heterogeneous CPU + GPU algorithm (Arora, Russell, Vuduc).
 //
 // The calling thread integrates the state alone with adaptive RK8(7)13M, writing the mesh
-// (t_j, h_j, x_j) straight into pinned host buffers of `nsub` steps. Each full sub-trajectory is
-// copied to the GPU on its own stream and processed there while the CPU integrates the next one:
-// one thread per step re-takes the step on dual / hyper-dual numbers from (I, 0) (the variational
-// equations of that one step, stepwise.hpp). The maps are then reduced with the chain rule (seed
-// Eq. 4, 5) in one of two ways (option reduce):
-//   sequential (default): one block folds them into a running product on the GPU strictly in time
-//     order, sub-trajectory after sub-trajectory (ordered by events), one thread per entry;
-//   tree: the seed's balanced in-block tree, level after level down to one map per
-//     sub-trajectory, which comes back to the host and is composed there.
-// The sequential fold is three orders of magnitude more accurate on long eccentric orbits
-// (docs/gpu.md, "Accuracy"); the GPU has the time for it.
+// (t_j, h_j, x_j) straight into pinned host buffers of `nsub` steps (`tail_nsub` near the end).
+// Each full sub-trajectory is copied to the GPU on its own stream and processed there while the
+// CPU integrates the next one: one thread per step re-takes the step on dual / hyper-dual numbers
+// from (I, 0) (the variational equations of that one step, stepwise.hpp). The maps are then
+// reduced with the chain rule (the paper's Eq. 4, 5; sens/sensitivity/compose.hpp) in one of three
+// ways (option reduce):
+//   chunked (default): one block per chunk of `chunk` steps folds them in time order, then one
+//     block folds the chunk maps in time order into a running product that crosses
+//     sub-trajectories (ordered by events); the same arithmetic as `parallel`, bit for bit;
+//   sequential: one block folds every per-step map in time order (slow tail);
+//   tree: the paper's balanced in-block tree, level after level down to one map per
+//     sub-trajectory, which comes back to the host and is composed there (three orders of
+//     magnitude less accurate on long eccentric orbits: docs/gpu.md, "Accuracy").
 //
 // The kernels are compiled at run time by NVRTC from the model's own header
-// (Dynamics::device_source()) with the engine's scalar headers, IEEE double, --fmad=false, for
-// the device's architecture; the module is cached on disk ($SENS_CACHE_DIR, else
+// (Dynamics::device_source()) with the engine's scalar and integrator headers, IEEE double,
+// --fmad=false, for the device's architecture; the module is cached on disk ($SENS_CACHE_DIR, else
 // $XDG_CACHE_HOME/sens/cuda, else ~/.cache/sens/cuda) keyed by a hash of the sources and options,
 // and in memory for the life of the process. So any model plugin pairs with `cuda` at run time.
 //
 // Options: nsub (steps per sub-trajectory; default 30720/scale, scale 4 for order 1 and 2 for
-// order 2, as in the seed; a multiple of 16), block (threads per block, 256), streams (3),
-// reduce (sequential | tree), device (CUDA device index, 0).
+// order 2, as in the paper; a multiple of 16), tail_nsub, block (threads per block, 256), streams
+// (3), reduce (chunked | sequential | tree), chunk (16), device (CUDA device index, 0).
 //
-// This header exposes no CUDA type; only src/cuda.cpp includes the CUDA runtime and NVRTC.
+// This header exposes no CUDA type; only src/ includes the CUDA runtime and NVRTC.
 #pragma once
 
+#include <memory>
 #include <sens/backend.hpp>
 #include <string>
 #include <vector>
@@ -33,18 +36,13 @@
 SENS_BEGIN_NAMESPACE
 namespace backends {
 
-class CudaBackend final : public SensitivityBackend {
- public:
-  std::string_view name() const override { return "cuda"; }
-  std::string_view description() const override;
-  std::vector<int> orders() const override { return {1, 2}; }
-  bool exact() const override { return true; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<OptionSpec> options() const override;
-  Result propagate(const Dynamics& dynamics, const Problem& problem) const override;
-};
-
 namespace cuda {
+
+inline constexpr const char* name = "cuda";
+inline constexpr const char* description =
+    "the GPU paper's heterogeneous algorithm: state on the CPU, per-step STM/STT maps and their reduction on the GPU "
+    "(NVRTC kernels from the model's source, IEEE double)";
+[[nodiscard]] std::unique_ptr<SensitivityBackend> create();
 
 // True when a CUDA device and driver are usable; otherwise false and *why says what is missing.
 bool device_available(std::string* why = nullptr, int device = 0);
@@ -53,7 +51,7 @@ bool device_available(std::string* why = nullptr, int device = 0);
 // records are (t_j, h_j, x_j[0..n)) back to back; returns count * map_size(n + m, order) doubles
 // and, when x_next != nullptr, the value parts of the steps (count * n).
 std::vector<double> device_step_maps(const Dynamics& dynamics, int order, const std::vector<double>& records,
-                                     const std::vector<double>& u, int device = 0,
+                                     const std::vector<double>& u, const std::vector<double>& params, int device = 0,
                                      std::vector<double>* x_next = nullptr);
 
 // The NVRTC source of the kernels for a model, as compiled (for the notes and for debugging).

@@ -8,21 +8,16 @@
 // "dual step", with no step size to choose).
 #pragma once
 
+#include <memory>
 #include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE
-namespace backends {
+namespace backends::dual {
 
-class DualBackend final : public SensitivityBackend {
- public:
-  std::string_view name() const override { return "dual"; }
-  std::string_view description() const override;
-  std::vector<int> orders() const override { return {1}; }
-  bool exact() const override { return true; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<OptionSpec> options() const override { return {}; }
-  Result propagate(const Dynamics& dynamics, const Problem& problem) const override;
-};
+inline constexpr const char* name = "dual";
+inline constexpr const char* description =
+    "forward-mode dual numbers through the whole propagation (exact STM and dxf/du)";
+[[nodiscard]] std::unique_ptr<SensitivityBackend> create();
 
-}  // namespace backends
+}  // namespace backends::dual
 SENS_END_NAMESPACE

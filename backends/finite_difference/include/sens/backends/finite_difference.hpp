@@ -21,25 +21,16 @@
 // step control for every perturbed run (differencing the adaptive map, with its noise).
 #pragma once
 
+#include <memory>
 #include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE
-namespace backends {
+namespace backends::finite_difference {
 
-class FiniteDifferenceBackend final : public SensitivityBackend {
- public:
-  std::string_view name() const override { return "finite-difference"; }
-  std::string_view description() const override;
-  std::vector<int> orders() const override { return {1, 2}; }
-  bool exact() const override { return false; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<OptionSpec> options() const override;
-  Result propagate(const Dynamics& dynamics, const Problem& problem) const override;
-};
+inline constexpr const char* name = "finite-difference";
+inline constexpr const char* description =
+    "central differences CD3/CD5/CD7 of the whole propagation (frozen or adaptive mesh)";
+[[nodiscard]] std::unique_ptr<SensitivityBackend> create();
 
-// The default relative step of a stencil (3, 5, 7) for first (order 1) or second (order 2)
-// derivatives.
-[[nodiscard]] double default_fd_step(int stencil, int derivative_order);
-
-}  // namespace backends
+}  // namespace backends::finite_difference
 SENS_END_NAMESPACE

@@ -13,21 +13,16 @@
 // rounding.
 #pragma once
 
+#include <memory>
 #include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE
-namespace backends {
+namespace backends::hyperdual {
 
-class HyperDualBackend final : public SensitivityBackend {
- public:
-  std::string_view name() const override { return "hyperdual"; }
-  std::string_view description() const override;
-  std::vector<int> orders() const override { return {1, 2}; }
-  bool exact() const override { return true; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<OptionSpec> options() const override;
-  Result propagate(const Dynamics& dynamics, const Problem& problem) const override;
-};
+inline constexpr const char* name = "hyperdual";
+inline constexpr const char* description =
+    "hyper-dual numbers through the whole propagation (exact STM and STT; mode=vector|pairs)";
+[[nodiscard]] std::unique_ptr<SensitivityBackend> create();
 
-}  // namespace backends
+}  // namespace backends::hyperdual
 SENS_END_NAMESPACE

@@ -28,27 +28,13 @@
 #include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE
-namespace backends {
+namespace backends::parallel {
 
-class ParallelBackend final : public SensitivityBackend {
- public:
-  ParallelBackend();
-  ~ParallelBackend() override;
-  ParallelBackend(const ParallelBackend&) = delete;
-  ParallelBackend& operator=(const ParallelBackend&) = delete;
+inline constexpr const char* name = "parallel";
+inline constexpr const char* description =
+    "the GPU paper's per-step algorithm on CPU threads (state on one thread, per-step STM/STT maps and their "
+    "chain-rule reduction on the others)";
+[[nodiscard]] std::unique_ptr<SensitivityBackend> create();
 
-  std::string_view name() const override { return "parallel"; }
-  std::string_view description() const override;
-  std::vector<int> orders() const override { return {1, 2}; }
-  bool exact() const override { return true; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<OptionSpec> options() const override;
-  Result propagate(const Dynamics& dynamics, const Problem& problem) const override;
-
- private:
-  struct Pools;  // the worker threads, by worker count (parallel.cpp)
-  std::unique_ptr<Pools> m_pools;
-};
-
-}  // namespace backends
+}  // namespace backends::parallel
 SENS_END_NAMESPACE

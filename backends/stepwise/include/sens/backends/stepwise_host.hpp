@@ -7,17 +7,20 @@
 #include <sens/backends/stepwise.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/scalar_family.hpp>
+#include <sens/sensitivity/compose.hpp>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace stepwise {
 
-// f(t, x, u, dxdt) through the virtual Dynamics::rhs of the scalar S (no allocation).
+// f(t, x, u, dxdt) through the virtual Dynamics::rhs of the scalar S, with the parameters p bound
+// (no allocation).
 struct DynamicsRhs {
   const Dynamics& d;
+  const double* p;
   template <class S>
   void operator()(double t, const S* x, const S* u, S* dxdt) const {
-    d.rhs(t, x, u, dxdt);
+    d.rhs(t, x, u, p, dxdt);
   }
 };
 
@@ -54,9 +57,9 @@ decltype(auto) with_width(int w, Fn&& fn) {
 
 // Per-step map of one recorded step, on the CPU, width W known at compile time.
 template <int W>
-void step_map_cpu(const Dynamics& d, int order, double t, double h, const double* x, const double* u, double* map_out,
-                  double* x_next = nullptr) {
-  DynamicsRhs f{d};
+void step_map_cpu(const Dynamics& d, int order, double t, double h, const double* x, const double* u, const double* p,
+                  double* map_out, double* x_next = nullptr) {
+  DynamicsRhs f{d, p};
   const int n = d.state_dim(), w = n + d.control_dim();
   if (order == 2) {
     step_map2<W, W>(f, n, w, t, h, x, u, map_out, x_next);

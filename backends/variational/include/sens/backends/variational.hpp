@@ -12,27 +12,27 @@
 // Option rhs (how the right-hand side of Eq. 2-3 is evaluated, both from the model's one source):
 //   directional (default): f is evaluated once at a dual (order 1) or hyper-dual (order 2) point
 //     seeded with (x, Phi, Psi); its derivative parts are exactly f_x Phi and
-//     f_x Psi + f_xx[Phi, Phi], without forming f_xx or the O(n^5) contraction.
-//   explicit: f_z and f_zz are formed (identity-seeded dual / hyper-dual) and Eq. 2-3 are
-//     evaluated as matrix products. Slower; an independent path for cross-validation.
-// The STT is integrated in its symmetric half (Psi_ijk = Psi_ikj): n w (w + 1) / 2 components.
+//     f_x Psi + f_xx[Phi, Phi], without forming f_xx or the O(n^5) contraction. Component i of
+//     the augmented state is then one scalar (x_i, Phi_i., Psi_i..) and the RK combination, linear
+//     with real weights, acts on it as on the flat augmented ODE: this IS the propagation in
+//     Dual<w> / HyperDual<w> that `dual` and `hyperdual` run, through the same code
+//     (backend_support.hpp, PropagationMap), so the three agree bit for bit by construction.
+//   explicit: f_z and f_zz are formed at every evaluation (diff/pointwise.hpp) and Eq. 2-3 are
+//     evaluated as matrix products on the flat augmented state. Slower; the independent path
+//     for cross-validation. Its STT is integrated in its symmetric half (Psi_ijk = Psi_ikj):
+//     n w (w + 1) / 2 components.
 #pragma once
 
+#include <memory>
 #include <sens/backend.hpp>
 
 SENS_BEGIN_NAMESPACE
-namespace backends {
+namespace backends::variational {
 
-class VariationalBackend final : public SensitivityBackend {
- public:
-  std::string_view name() const override { return "variational"; }
-  std::string_view description() const override;
-  std::vector<int> orders() const override { return {0, 1, 2}; }
-  bool exact() const override { return true; }
-  bool control_sensitivities() const override { return true; }
-  std::vector<OptionSpec> options() const override;
-  Result propagate(const Dynamics& dynamics, const Problem& problem) const override;
-};
+inline constexpr const char* name = "variational";
+inline constexpr const char* description =
+    "state + variational equations (GPU paper Eq. 2-3) integrated together with RK8(7)13M (CPU reference)";
+[[nodiscard]] std::unique_ptr<SensitivityBackend> create();
 
-}  // namespace backends
+}  // namespace backends::variational
 SENS_END_NAMESPACE

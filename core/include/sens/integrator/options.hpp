@@ -1,0 +1,35 @@
+// sens: what the adaptive integrator is asked (IntegratorOptions) and what it reports
+// (IntegrationStats). NVRTC-safe: no standard header, so the same structs serve the host driver
+// and device code.
+#pragma once
+
+#include <sens/config.hpp>
+
+SENS_BEGIN_NAMESPACE
+
+// Options of the adaptive driver. Defaults are those of the GPU paper's runs (Arora, Russell and
+// Vuduc: unitless tolerance 1e-14).
+struct IntegratorOptions {
+  double rtol = 1e-14;          // relative tolerance (> 0)
+  double atol = 1e-14;          // absolute tolerance (> 0)
+  long max_steps = 50'000'000;  // limit on accepted + rejected steps
+  double min_step = 0.0;        // absolute floor on |h|; 0 means only the rounding floor 16 eps |t|
+  double initial_step = 0.0;    // |h| of the first try; 0: Hairer's starting-step heuristic
+  double max_step = 0.0;        // cap on |h|; 0 means unlimited
+  double safety = 0.9;          // in (0, 1]
+  double fac_min = 0.2;         // in (0, 1]: strongest shrink per step
+  double fac_max = 5.0;         // >= 1: strongest growth per step
+};
+
+enum class IntegrationStatus { success, step_size_underflow, too_many_steps, non_finite };
+
+struct IntegrationStats {
+  IntegrationStatus status = IntegrationStatus::success;
+  long steps = 0;  // accepted steps
+  long rejected_steps = 0;
+  long rhs_evaluations = 0;
+  double t_end = 0.0;      // where it stopped (tf on success)
+  double last_step = 0.0;  // signed size of the last accepted step (0 if none)
+};
+
+SENS_END_NAMESPACE

@@ -1,0 +1,431 @@
+// sens: the adaptive Prince-Dormand RK8(7)13M integrator, templated on the scalar type S: the ONE
+// source of its arithmetic, compiled by g++ for the host driver (rk87.hpp, every CPU backend) and
+// by NVRTC for the device kernels (backends/cuda). No standard header, no heap, every function
+// SENS_HD; the caller owns the storage.
+//
+// S is double, std::complex<double>, sens::Dual<N>, sens::HyperDual<N> or sens::HyperPair: the
+// same stepper propagates a plain state, a complex-step state, or a state carrying derivative
+// parts. The right-hand side is any callable f(double t, const S* x, S* dxdt) (a template
+// parameter, so the call is inlined). The tableau is in rk87_tableau.hpp (Prince & Dormand 1981,
+// the GPU paper's "ODE 78").
+//
+// Step-size control (error per step, local extrapolation: the 8th-order solution is propagated).
+// With est_i = h * sum_s (b_s - bhat_s) k_s,i the embedded error estimate, the error norm of a step
+// is the max norm over the n_err controlled components, from real parts only:
+//
+//     err = max_{i < n_err} |value(est_i)| / (atol + rtol * max(|value(x_i)|, |value(x_new_i)|))
+//
+// The step is accepted iff err <= 1. Since est = O(h^8), the next step size is
+//
+//     h_new = h * clamp(safety * err^(-1/8), fac_min, fac_max)
+//
+// (err = 0 gives fac_max), except that the step right after a rejection may not grow
+// (h_new <= h), and a rejected step is retried with h * max(fac_min, safety * err^(-1/8)).
+// A step whose error norm is not finite (a stage produced Inf/NaN in a value) is rejected with
+// fac_min. h_new is further capped by max_step when that is set. The final step is shortened (or
+// stretched by at most 1%, which avoids a tiny last step) so that it lands exactly on tf.
+//
+// Every control decision is a plain double computed from real parts, and the step-size floor
+// below uses only t: a dual / hyper-dual / complex / augmented run (state + STM + STT, with the
+// state as the first n_err components) therefore takes exactly the same steps as the state-only
+// double run, as long as the rhs gives the same real parts.
+//
+// Outcomes (IntegrationStatus):
+//   success              reached tf; x holds x(tf).
+//   non_finite           the derivative at the start of a step (an accepted point, or t0) has a
+//                        non-finite value, or an accepted step produced a non-finite derivative
+//                        part (an STM or STT entry): t_end is the start of that step. Also reported
+//                        when the step size underflows while the last rejection was caused by
+//                        non-finite stage values: the rhs cannot be evaluated beyond t_end.
+//   step_size_underflow  the controller asked for |h| < max(min_step, 16 eps |t|), or for a step
+//                        that does not advance t in floating point; t_end = t.
+//   too_many_steps       accepted + rejected steps would exceed max_steps; t_end = t.
+// On every outcome x holds the last accepted state, i.e. the state at t_end.
+//
+// Finiteness is checked once per step, on the new state, not after every stage: a non-finite
+// stage propagates into the new state (every stage feeds the 8th-order solution).
+//
+// Performance: the stage combinations are unrolled at compile time over the nonzero tableau
+// entries only, one tight loop over the components per stage (restrict-qualified, so it
+// vectorises for S = double). For the sens scalar families (complex, Dual, HyperDual, HyperPair:
+// plain arrays of doubles on which s * x and x + y act part by part, FlatParts in
+// scalar_traits.hpp) the same loop runs over the flat array of doubles, which gives the same bits
+// as the operator path and is about 3x faster for Dual<6>. The error combination runs over the
+// n_err controlled components on their real parts only.
+//
+// Bit-for-bit agreement between scalar types and between host and device relies on IEEE
+// semantics without FMA contraction (-ffp-contract=off on the host, --fmad=false under NVRTC)
+// and without fast-math (the non-finite checks rely on that too).
+#pragma once
+
+#include <sens/config.hpp>
+#include <sens/integrator/options.hpp>
+#include <sens/integrator/rk87_tableau.hpp>
+#include <sens/scalar/scalar_traits.hpp>
+
+SENS_BEGIN_NAMESPACE
+namespace rk87 {
+
+// Scalars of storage one integration needs for n components: the 13 stage derivatives (stage s at
+// k + s * n), the stage state, and two state buffers the driver swaps between steps.
+SENS_HD constexpr long workspace_size(int n) { return 16L * n; }
+
+namespace detail {
+
+template <int... Q>
+struct IntSeq {};
+template <int N, int... Q>
+struct MakeIntSeq : MakeIntSeq<N - 1, N - 1, Q...> {};
+template <int... Q>
+struct MakeIntSeq<0, Q...> {
+  using type = IntSeq<Q...>;
+};
+template <int N>
+using make_int_seq = typename MakeIntSeq<N>::type;
+
+// Row r of the combination table: r = 1..12 is row r of a (the input of stage r), r = 13 is b.
+// These read the tableau only in constant expressions, which is what device code allows for a
+// host constexpr array (CUDA C++ Programming Guide, "constexpr variables").
+template <int R>
+SENS_HD constexpr int row_nnz() {
+  return R == 13 ? Rk87Tableau::b_nnz : Rk87Tableau::a_nnz[R];
+}
+template <int R, int Q>
+SENS_HD constexpr int row_col() {
+  return R == 13 ? Rk87Tableau::b_cols[Q] : Rk87Tableau::a_cols[R][Q];
+}
+template <int R, int Q>
+SENS_HD constexpr double row_weight() {
+  return R == 13 ? Rk87Tableau::b[row_col<R, Q>()] : Rk87Tableau::a[R][row_col<R, Q>()];
+}
+template <int Q>
+SENS_HD constexpr double error_weight() {
+  return Rk87Tableau::e[Rk87Tableau::e_cols[Q]];
+}
+
+// sum_q w_q k_{col_q, i} over the nonzero entries of row R, as a left fold in column order:
+// ((w_0 k_0 + w_1 k_1) + w_2 k_2) + ...
+template <int R, class T, int... Q>
+SENS_HD inline T row_sum(IntSeq<Q...>, const T* __restrict__ k, int stride, int i) {
+  return (... + (row_weight<R, Q>() * k[row_col<R, Q>() * stride + i]));
+}
+
+// y_i = x_i + h * row_sum_i over n components; on the flat double array when S is a sens scalar
+// family (the same bits, one tight loop).
+template <int R, class S>
+SENS_HD inline void combine(int n, double h, const S* __restrict__ x, const S* __restrict__ k, S* __restrict__ y) {
+  constexpr int parts = FlatParts<S>::value;
+  if constexpr (parts > 0) {
+    const double* xf = reinterpret_cast<const double*>(x);
+    const double* kf = reinterpret_cast<const double*>(k);
+    double* yf = reinterpret_cast<double*>(y);
+    const int m = n * parts;
+    for (int i = 0; i < m; ++i) yf[i] = xf[i] + h * row_sum<R>(make_int_seq<row_nnz<R>()>{}, kf, m, i);
+  } else {
+    for (int i = 0; i < n; ++i) y[i] = x[i] + h * row_sum<R>(make_int_seq<row_nnz<R>()>{}, k, n, i);
+  }
+}
+
+// dx_i = h * row_sum_i of b: the increment of the 8th-order solution.
+template <class S>
+SENS_HD inline void increment(int n, double h, const S* __restrict__ k, S* __restrict__ dx) {
+  constexpr int parts = FlatParts<S>::value;
+  if constexpr (parts > 0) {
+    const double* kf = reinterpret_cast<const double*>(k);
+    double* df = reinterpret_cast<double*>(dx);
+    const int m = n * parts;
+    for (int i = 0; i < m; ++i) df[i] = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, kf, m, i);
+  } else {
+    for (int i = 0; i < n; ++i) dx[i] = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, k, n, i);
+  }
+}
+
+// Stages R..12: input from row R of a, then k_R = f(t + c_R h, y).
+template <int R, class S, class Rhs>
+SENS_HD inline void stages_from(Rhs& f, int n, double t, double h, const S* x, S* k, S* y) {
+  if constexpr (R <= 12) {
+    combine<R>(n, h, x, k, y);
+    f(t + Rk87Tableau::c[R] * h, static_cast<const S*>(y), k + R * n);
+    stages_from<R + 1>(f, n, t, h, x, k, y);
+  }
+}
+
+template <class T>
+SENS_HD inline T max_of(T a, T b) {
+  return a < b ? b : a;
+}
+template <class T>
+SENS_HD inline T min_of(T a, T b) {
+  return b < a ? b : a;
+}
+SENS_HD inline double clamp_to(double v, double lo, double hi) { return v < lo ? lo : (hi < v ? hi : v); }
+SENS_HD inline double magnitude(double v) { return v < 0.0 ? -v : v; }
+
+// True iff the real parts of v[0..n) are all finite.
+template <class S>
+SENS_HD inline bool values_finite(int n, const S* v) {
+  bool ok = true;
+  for (int i = 0; i < n; ++i) ok = ok && ::sens::detail::is_finite(value(v[i]));
+  return ok;
+}
+// True iff every part (value and derivatives) of v[0..n) is finite.
+template <class S>
+SENS_HD inline bool parts_finite(int n, const S* v) {
+  constexpr int parts = FlatParts<S>::value;
+  if constexpr (parts > 0) {
+    const double* f = reinterpret_cast<const double*>(v);
+    bool ok = true;
+    for (int i = 0; i < n * parts; ++i) ok = ok && ::sens::detail::is_finite(f[i]);
+    return ok;
+  } else {
+    return values_finite(n, v);
+  }
+}
+
+// Calls an observer of accepted steps; true unless it returned false (an observer may return
+// void or bool).
+template <class O, class S>
+SENS_HD inline auto observe(O& obs, double t, double h, const S* x, const S* x_new, int)
+    -> decltype(bool(obs(t, h, x, x_new))) {
+  return obs(t, h, x, x_new);
+}
+template <class O, class S>
+SENS_HD inline bool observe(O& obs, double t, double h, const S* x, const S* x_new, long) {
+  obs(t, h, x, x_new);
+  return true;
+}
+
+// err^(-1/8) as three square roots (cheaper than pow, same value to rounding).
+SENS_HD inline double inverse_eighth_root(double err) { return 1.0 / sqrt(sqrt(sqrt(err))); }
+
+// The scaled max-norm of the embedded error estimate (see the top of this file), over the first
+// n_err components and from real parts only. NaN if any part of it is NaN.
+template <class S, int... Q>
+SENS_HD inline double error_norm(IntSeq<Q...>, int n, int n_err, double h, const S* x, const S* x_new, const S* k,
+                                 const IntegratorOptions& opt) {
+  double norm = 0.0;
+  for (int i = 0; i < n_err; ++i) {
+    const double est = h * (... + (error_weight<Q>() * value(k[Rk87Tableau::e_cols[Q] * n + i])));
+    const double scale = opt.atol + opt.rtol * max_of(magnitude(value(x[i])), magnitude(value(x_new[i])));
+    const double ratio = est == 0.0 ? 0.0 : magnitude(est) / scale;
+    if (!(ratio <= norm)) norm = ratio;  // also picks up a NaN, which then sticks
+  }
+  return norm;
+}
+
+}  // namespace detail
+
+// Stages 1..12 and the 8th-order solution x_new = x + h sum_s b_s k_s, given k = f(t, x) in stage
+// 0. k holds 13 * n scalars, y n scalars (the stage state).
+template <class S, class Rhs>
+SENS_HD inline void stages(Rhs& f, int n, double t, double h, const S* x, S* x_new, S* k, S* y) {
+  detail::stages_from<1>(f, n, t, h, x, k, y);
+  detail::combine<13>(n, h, x, k, x_new);
+}
+
+// The scaled error norm of a step whose stages are in k (see the top of this file).
+template <class S>
+SENS_HD inline double error_norm(int n, int n_err, double h, const S* x, const S* x_new, const S* k,
+                                 const IntegratorOptions& opt) {
+  return detail::error_norm(detail::make_int_seq<Rk87Tableau::e_nnz>{}, n, n_err, h, x, x_new, k, opt);
+}
+
+// One step from (t, x) with signed size h, returning the increment dx = h * sum_s b_s k_s instead
+// of x + dx: its value part is what the state step adds (x_new = x + dx, the same operations), and
+// for a scalar seeded with the identity its derivative parts are d x_new / d x - I and
+// d^2 x_new / d x^2 at full relative precision (forming I + small would round the small part to
+// the absolute precision of 1). Used by the per-step maps of `parallel` and `cuda`.
+template <class S, class Rhs>
+SENS_HD inline void step_increment(Rhs& f, int n, double t, double h, const S* x, S* dx, S* k, S* y) {
+  f(t, x, k);
+  detail::stages_from<1>(f, n, t, h, x, k, y);
+  detail::increment(n, h, k, dx);
+}
+
+// Hairer's starting step (Hairer, Norsett, Wanner, "Solving ODEs I", 2nd ed., Sec. II.4), with the
+// RMS norm weighted by sc_i = atol + rtol |x0_i| over the controlled components and p = 8:
+//   d0 = |x0|, d1 = |f0|; h0 = 0.01 d0 / d1 (1e-6 if d0 or d1 < 1e-5);
+//   d2 = |f(t0 + h0, x0 + h0 f0) - f0| / h0;
+//   h1 = (0.01 / max(d1, d2))^(1/(p+1))  (max(1e-6, 1e-3 h0) if max(d1, d2) <= 1e-15);
+//   h  = min(100 h0, h1).
+// Returns |h|; f0 = k (stage 0) must hold f(t0, x0). Uses y and stage 1 of k as scratch.
+template <class S, class Rhs>
+SENS_HD inline double starting_step(Rhs& f, int n, int n_err, double t0, double dir, double h_cap, const S* x0,
+                                    const IntegratorOptions& opt, S* k, S* y, long& evals) {
+  const S* f0 = k;
+  double d0 = 0.0, d1 = 0.0;
+  for (int i = 0; i < n_err; ++i) {
+    const double sc = opt.atol + opt.rtol * detail::magnitude(value(x0[i]));
+    if (sc == 0.0) continue;  // atol = 0 and x0_i = 0: no scale for this component
+    const double u = value(x0[i]) / sc, v = value(f0[i]) / sc;
+    d0 += u * u;
+    d1 += v * v;
+  }
+  d0 = sqrt(d0 / n_err);
+  d1 = sqrt(d1 / n_err);
+  double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  h0 = detail::min_of(h0, h_cap);
+
+  for (int i = 0; i < n; ++i) y[i] = x0[i] + (dir * h0) * f0[i];
+  S* f1 = k + n;
+  f(t0 + dir * h0, static_cast<const S*>(y), f1);
+  ++evals;
+  double d2 = 0.0;
+  for (int i = 0; i < n_err; ++i) {
+    const double sc = opt.atol + opt.rtol * detail::magnitude(value(x0[i]));
+    if (sc == 0.0) continue;
+    const double w = (value(f1[i]) - value(f0[i])) / sc;
+    d2 += w * w;
+  }
+  d2 = sqrt(d2 / n_err) / h0;
+  if (!::sens::detail::is_finite(d2)) return h0;  // the probe left the domain of f: start small
+  const double dmax = detail::max_of(d1, d2);
+  const double h1 = dmax <= 1e-15 ? detail::max_of(1e-6, 1e-3 * h0) : pow(0.01 / dmax, 1.0 / 9.0);
+  return detail::min_of(detail::min_of(100.0 * h0, h1), h_cap);
+}
+
+// An observer that ignores every step.
+struct NoObserver {
+  template <class S>
+  SENS_HD void operator()(double, double, const S*, const S*) const {}
+};
+
+// Adaptive integration of x (n components, in/out) from t0 to tf (tf < t0 integrates backwards;
+// tf == t0 returns at once with 0 steps). Step-size control uses the real parts of the first n_err
+// components. work holds workspace_size(n) scalars. obs(t_j, h_j, x_j, x_j_plus_1) is called after
+// each accepted step, x_j being the state at the start of the step; the pointers are valid during
+// the call only; it returns void, or bool where false stops the integration (status success,
+// t_end = t_j + h_j: the caller asked for it). The arguments are not checked here (the host
+// driver rk87_integrate does); numerical outcomes are reported in the returned stats.
+template <class S, class Rhs, class Observer>
+SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double tf, S* x, const IntegratorOptions& opt,
+                                   S* work, Observer& obs) {
+  IntegrationStats st;
+  st.t_end = t0;
+  if (tf == t0) return st;
+
+  const double dir = tf > t0 ? 1.0 : -1.0;
+  const double span = detail::magnitude(tf - t0);
+  const double cap = opt.max_step > 0.0 ? detail::min_of(opt.max_step, span) : span;
+  constexpr double eps = 2.220446049250313080847e-16;  // DBL_EPSILON
+
+  S* k = work;
+  S* y = work + 13 * n;
+  S* xc = work + 14 * n;
+  S* xn = work + 15 * n;
+  for (int i = 0; i < n; ++i) xc[i] = x[i];
+  double t = t0;
+
+  f(t, static_cast<const S*>(xc), k);
+  ++st.rhs_evaluations;
+  if (!detail::values_finite(n, k)) {
+    st.status = IntegrationStatus::non_finite;
+    return st;
+  }
+  double h = opt.initial_step > 0.0
+                 ? detail::min_of(opt.initial_step, cap)
+                 : starting_step(f, n, n_err, t0, dir, cap, static_cast<const S*>(xc), opt, k, y, st.rhs_evaluations);
+
+  bool after_reject = false, reject_non_finite = false;
+  for (;;) {
+    // h is the magnitude the controller wants for this attempt. A NaN or zero h, or one that does
+    // not move t, is an underflow.
+    const double floor = detail::max_of(opt.min_step, 16.0 * eps * detail::magnitude(t));
+    if (!(h >= floor) || !(h > 0.0) || t + dir * h == t) {
+      st.status = reject_non_finite ? IntegrationStatus::non_finite : IntegrationStatus::step_size_underflow;
+      break;
+    }
+    if (st.steps + st.rejected_steps >= opt.max_steps) {
+      st.status = IntegrationStatus::too_many_steps;
+      break;
+    }
+    const double remaining = tf - t;
+    const bool last = 1.01 * h >= detail::magnitude(remaining);
+    const double hs = last ? remaining : dir * h;
+
+    stages(f, n, t, hs, static_cast<const S*>(xc), xn, k, y);
+    st.rhs_evaluations += 12;
+    const double err =
+        error_norm(n, n_err, hs, static_cast<const S*>(xc), static_cast<const S*>(xn), static_cast<const S*>(k), opt);
+    const double h_used = detail::magnitude(hs);
+    if (err <= 1.0 && detail::values_finite(n, xn)) {  // accepted (false for NaN)
+      if (!detail::parts_finite(n, xn)) {              // finite values, non-finite derivative parts
+        st.status = IntegrationStatus::non_finite;
+        break;
+      }
+      const bool go_on = detail::observe(obs, t, hs, static_cast<const S*>(xc), static_cast<const S*>(xn), 0);
+      S* tmp = xc;
+      xc = xn;
+      xn = tmp;
+      t = last ? tf : t + hs;
+      ++st.steps;
+      st.last_step = hs;
+      if (last || !go_on) break;
+      f(t, static_cast<const S*>(xc), k);
+      ++st.rhs_evaluations;
+      if (!detail::values_finite(n, k)) {
+        st.status = IntegrationStatus::non_finite;
+        break;
+      }
+      double fac = err == 0.0
+                       ? opt.fac_max
+                       : detail::clamp_to(opt.safety * detail::inverse_eighth_root(err), opt.fac_min, opt.fac_max);
+      if (after_reject) fac = detail::min_of(fac, 1.0);
+      h = h_used * fac;
+      after_reject = false;
+      reject_non_finite = false;
+    } else {  // rejected; stage 0 of k = f(t, x) is still valid
+      ++st.rejected_steps;
+      reject_non_finite = !::sens::detail::is_finite(err) || !detail::values_finite(n, xn);
+      const double fac =
+          reject_non_finite ? opt.fac_min : detail::max_of(opt.fac_min, opt.safety * detail::inverse_eighth_root(err));
+      h = h_used * fac;
+      after_reject = true;
+    }
+    if (opt.max_step > 0.0) h = detail::min_of(h, opt.max_step);
+  }
+  st.t_end = t;
+  for (int i = 0; i < n; ++i) x[i] = xc[i];
+  return st;
+}
+
+// Replays a recorded mesh: step j goes from t[j] with signed size h[j], j = 0..m-1, with no step
+// control (finite differences on a frozen mesh; recomputing a trajectory bit for bit). Stops with
+// non_finite (t_end = t[j], x = the state at t[j]) if a derivative or a new state is not finite;
+// otherwise t_end = t[m-1] + h[m-1]. work holds workspace_size(n) scalars.
+template <class S, class Rhs>
+SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work) {
+  IntegrationStats st;
+  st.t_end = m > 0 ? t[0] : 0.0;
+  S* k = work;
+  S* y = work + 13 * n;
+  S* xc = work + 14 * n;
+  S* xn = work + 15 * n;
+  for (int i = 0; i < n; ++i) xc[i] = x[i];
+  for (long j = 0; j < m; ++j) {
+    st.t_end = t[j];
+    f(t[j], static_cast<const S*>(xc), k);
+    ++st.rhs_evaluations;
+    if (!detail::values_finite(n, k)) {
+      st.status = IntegrationStatus::non_finite;
+      break;
+    }
+    stages(f, n, t[j], h[j], static_cast<const S*>(xc), xn, k, y);
+    st.rhs_evaluations += 12;
+    if (!detail::parts_finite(n, xn)) {
+      st.status = IntegrationStatus::non_finite;
+      break;
+    }
+    S* tmp = xc;
+    xc = xn;
+    xn = tmp;
+    ++st.steps;
+    st.last_step = h[j];
+    st.t_end = t[j] + h[j];
+  }
+  for (int i = 0; i < n; ++i) x[i] = xc[i];
+  return st;
+}
+
+}  // namespace rk87
+SENS_END_NAMESPACE
