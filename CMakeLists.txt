@@ -11,6 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SENS_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SENS_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(SENS_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
 option(SENS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SENS_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)

@@ -4,9 +4,13 @@
 # the same discrete map, and the step-size control must see bit-identical real parts in the
 # double, complex, dual and hyper-dual runs; contraction that differs between two code paths
 # would break that (CUDA code is compiled with --fmad=false for the same reason).
+# SENS_WERROR=ON (CI) turns every warning into an error.
 add_library(sens_flags INTERFACE)
 target_compile_options(sens_flags INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -ffp-contract=off>)
+if(SENS_WERROR)
+  target_compile_options(sens_flags INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+endif()
 if(SENS_NATIVE)
   target_compile_options(sens_flags INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-march=native>)
 endif()

@@ -15,6 +15,17 @@ function(sens_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "SENS_PLUGIN_PATH=")
 endfunction()
 
+# Formatting: every tracked C++ file as .clang-format says (needs clang-format and a git checkout).
+find_program(SENS_CLANG_FORMAT NAMES clang-format-14 clang-format)
+find_package(Git QUIET)
+if(SENS_CLANG_FORMAT AND GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
+  add_test(NAME Repository.SourcesMatchClangFormat
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${SENS_CLANG_FORMAT}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+else()
+  message(STATUS "sens: clang-format or a git checkout missing; the formatting test is not registered")
+endif()
+
 add_subdirectory(core)
 add_subdirectory(models)
 if(SENS_HAVE_OCP)
