@@ -9,6 +9,7 @@
 SENS_BEGIN_NAMESPACE
 
 Dynamics::~Dynamics() = default;
+Monitor::~Monitor() = default;
 
 std::vector<double> default_parameters(const Dynamics& d) {
   std::vector<double> p;

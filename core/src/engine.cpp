@@ -158,6 +158,9 @@ std::string describe_failure(const IntegrationStats& s, double t0, double tf) {
           "the right-hand side or the sensitivities became non-finite (NaN or infinity) at t = {:.17g} while "
           "integrating from {:.17g} to {:.17g}",
           s.t_end, t0, tf);
+    case IntegrationStatus::cancelled:
+      return fmt::format("stopped on request at t = {:.17g} while integrating from {:.17g} to {:.17g}", s.t_end, t0,
+                         tf);
   }
   return "unknown integration status";
 }

@@ -19,6 +19,8 @@ const char* to_string(ErrorKind kind) noexcept {
       return "integration failed";
     case ErrorKind::device:
       return "device error";
+    case ErrorKind::cancelled:
+      return "cancelled";
   }
   return "error";
 }

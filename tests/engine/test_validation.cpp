@@ -9,7 +9,10 @@
 #include <limits>
 #include <numbers>
 #include <sens/backend.hpp>
+#include <sens/backends/complex_step.hpp>
 #include <sens/backends/dual.hpp>
+#include <sens/backends/finite_difference.hpp>
+#include <sens/backends/hyperdual.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
@@ -459,3 +462,68 @@ TEST(EngineTimeOfFlight, NegativePropagatesBackwards) {
 }
 
 }  // namespace
+
+// ---- monitoring and cancellation ----------------------------------------------------------------
+
+namespace {
+// Counts the reports and says stop after `limit` of them.
+struct StopAfter final : Monitor {
+  explicit StopAfter(int n) : limit(n) {}
+  bool progress(double t, double t0, double tf, long steps) override {
+    ++calls;
+    last_t = t;
+    EXPECT_GE(steps, 1);
+    EXPECT_LE(t0, t);
+    EXPECT_LE(t, tf);
+    return calls < limit;
+  }
+  int limit, calls = 0;
+  double last_t = 0.0;
+};
+}  // namespace
+
+TEST(EngineMonitor, EveryBackendReportsProgressAndStopsWhenAsked) {
+  Problem p = leo_problem(40 * 6000.0);  // ~ 40 revolutions: thousands of steps
+  p.order = 1;
+  for (const auto* name : {"variational", "dual", "hyperdual", "finite-difference", "complex-step"}) {
+    SCOPED_TRACE(name);
+    const auto b = name == std::string("variational")         ? backends::variational::create()
+                   : name == std::string("dual")              ? backends::dual::create()
+                   : name == std::string("hyperdual")         ? backends::hyperdual::create()
+                   : name == std::string("finite-difference") ? backends::finite_difference::create()
+                                                              : backends::complex_step::create();
+    StopAfter go_on(1 << 30);
+    p.monitor = &go_on;
+    EXPECT_NO_THROW((void)sens::propagate(two_body(), *b, p));
+    EXPECT_GT(go_on.calls, 0);
+    StopAfter stop(3);
+    p.monitor = &stop;
+    try {
+      (void)sens::propagate(two_body(), *b, p);
+      ADD_FAILURE() << "expected a cancellation";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::cancelled);
+      EXPECT_NE(std::string(e.what()).find(fmt::format("stopped on request at t = {:.17g}", stop.last_t)),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(stop.calls, 3);
+  }
+}
+
+TEST(EngineIntegration, AZeroStartingStepIsAnImmediateUnderflow) {
+  // A circular equatorial orbit has zero components; with atol = 1e-160 their weights make Hairer's
+  // starting step 0 at t0 = 0, where the rounding floor 16 eps |t| is 0 too: it used to take 50
+  // million zero-length steps (over a minute) before "too many steps".
+  Problem p = leo_problem(1000.0);
+  p.x0 = {7000.0, 0.0, 0.0, 0.0, 7.5, 0.0};
+  p.order = 0;
+  p.integrator.atol = 1e-160;
+  try {
+    (void)sens::propagate(two_body(), variational, p);
+    ADD_FAILURE() << "expected a step-size underflow";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::integration);
+    EXPECT_EQ(std::string(e.what()).rfind("variational: step-size underflow at t = 0 (step 0)", 0), 0u) << e.what();
+  }
+}

@@ -11,6 +11,7 @@
 #include <sens/problem.hpp>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
@@ -36,11 +37,34 @@ inline Result make_result(const Dynamics& d, const Problem& p) {
   return r;
 }
 
-// Throws Error(integration) "<backend>: <what failed, where>" unless the integration succeeded.
+// Throws Error(integration) "<backend>: <what failed, where>" unless the integration succeeded
+// (Error(cancelled) when the problem's monitor stopped it).
 inline void require_success(std::string_view backend, const IntegrationStats& s, const Problem& p) {
   if (s.status != IntegrationStatus::success) {
-    throw Error(ErrorKind::integration, std::string(backend) + ": " + describe_failure(s, p.t0, p.tf));
+    throw Error(s.status == IntegrationStatus::cancelled ? ErrorKind::cancelled : ErrorKind::integration,
+                std::string(backend) + ": " + describe_failure(s, p.t0, p.tf));
   }
+}
+
+// An observer of accepted steps that also reports to the problem's monitor every
+// `monitor_interval` steps, and stops the integration when the monitor says so. Wraps the
+// backend's own observer (NoObserver when it has none).
+inline constexpr long monitor_interval = 64;
+template <class Inner>
+struct Monitored {
+  const Problem& p;
+  Inner inner;
+  long steps = 0;
+  template <class S>
+  bool operator()(double tj, double hj, const S* x, const S* x_next) {
+    if (!rk87::detail::observe(inner, tj, hj, x, x_next, 0)) return false;
+    ++steps;
+    return p.monitor == nullptr || steps % monitor_interval != 0 || p.monitor->progress(tj + hj, p.t0, p.tf, steps);
+  }
+};
+template <class Inner>
+Monitored<Inner> monitored(const Problem& p, Inner inner) {
+  return Monitored<Inner>{p, std::move(inner)};
 }
 
 // The accepted steps of an adaptive run: t_j and h_j, for replay on a frozen mesh.
@@ -60,9 +84,11 @@ template <class S, class Rhs>
 IntegrationStats integrate_state(Rhs& f, int size, int n_err, const Problem& p, S* x, Result& r) {
   Rk87Workspace<S> ws(size);
   if (p.record_mesh) {
-    return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws, MeshRecorder{&r.mesh_t, &r.mesh_h});
+    auto obs = monitored(p, MeshRecorder{&r.mesh_t, &r.mesh_h});
+    return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws, obs);
   }
-  return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws);
+  auto obs = monitored(p, rk87::NoObserver{});
+  return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws, obs);
 }
 
 // The propagation as a map of its inputs z = (x0 | u) (w = n + m) to xf, for the pointwise schemes
@@ -101,11 +127,16 @@ class PropagationMap {
     if (m_mesh_t != nullptr) {
       stats =
           rk87_integrate_on_mesh(f, n, m_mesh_t->data(), m_mesh_h->data(), static_cast<long>(m_mesh_t->size()), xf, ws);
+      if (stats.status == IntegrationStatus::success && m_p.monitor != nullptr &&
+          !m_p.monitor->progress(stats.t_end, m_p.t0, m_p.tf, stats.steps))
+        stats.status = IntegrationStatus::cancelled;
     } else if (m_p.record_mesh && !m_recorded) {
-      stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, MeshRecorder{&m_r.mesh_t, &m_r.mesh_h});
+      auto obs = monitored(m_p, MeshRecorder{&m_r.mesh_t, &m_r.mesh_h});
+      stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
       m_recorded = true;
     } else {
-      stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws);
+      auto obs = monitored(m_p, rk87::NoObserver{});
+      stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
     }
     require_success(m_backend, stats, m_p);
     m_r.steps = stats.steps;

@@ -20,6 +20,7 @@ enum class ErrorKind {
   unsupported,    // a valid request this backend cannot serve (order, controls, ...)
   integration,    // the integrator stopped: step-size underflow, too many steps, non-finite values
   device,         // no CUDA device or driver, a CUDA or NVRTC failure, out of device memory
+  cancelled,      // the caller stopped the propagation (Monitor::progress returned false)
 };
 
 class Error : public std::runtime_error {

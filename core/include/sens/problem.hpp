@@ -12,6 +12,22 @@ SENS_BEGIN_NAMESPACE
 
 class Dynamics;
 
+// Watches a propagation as it goes: the backends call progress() from the thread that integrates
+// the state, every few dozen accepted steps (and about as often in each of several passes, such as
+// the perturbed runs of finite differences). Returning false stops the propagation: it then fails
+// with Error(cancelled) naming where it stopped. Used by the CLI for its progress line and Ctrl-C.
+class Monitor {
+ public:
+  virtual ~Monitor();
+  // t: the time reached, steps: accepted steps so far in this pass.
+  virtual bool progress(double t, double t0, double tf, long steps) = 0;
+
+ protected:
+  Monitor() = default;
+  Monitor(const Monitor&) = default;
+  Monitor& operator=(const Monitor&) = default;
+};
+
 struct Problem {
   std::vector<double> x0;      // initial state, Dynamics::state_dim() values
   std::vector<double> u;       // controls held constant over the propagation, control_dim() values
@@ -22,6 +38,7 @@ struct Problem {
   IntegratorOptions integrator{};              // rtol = atol = 1e-14 by default (the GPU paper's)
   std::map<std::string, std::string> options;  // backend options, KEY=VALUE as given
   bool record_mesh = false;                    // fill Result::mesh_t / mesh_h
+  Monitor* monitor = nullptr;                  // progress and cancellation (optional, not owned)
 };
 
 // Sets parameter `name` of the model in problem.params (filling in the model's defaults first when

@@ -21,7 +21,13 @@ struct IntegratorOptions {
   double fac_max = 5.0;         // >= 1: strongest growth per step
 };
 
-enum class IntegrationStatus { success, step_size_underflow, too_many_steps, non_finite };
+enum class IntegrationStatus {
+  success,
+  step_size_underflow,
+  too_many_steps,
+  non_finite,
+  cancelled,  // the caller's observer asked to stop (t_end: where it stopped)
+};
 
 struct IntegrationStats {
   IntegrationStatus status = IntegrationStatus::success;

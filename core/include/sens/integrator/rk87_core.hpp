@@ -40,6 +40,8 @@
 //   step_size_underflow  the controller asked for |h| < max(min_step, 16 eps |t|), or for a step
 //                        that does not advance t in floating point; t_end = t.
 //   too_many_steps       accepted + rejected steps would exceed max_steps; t_end = t.
+//   cancelled            the observer returned false after an accepted step; t_end = the end of
+//                        that step.
 // On every outcome x holds the last accepted state, i.e. the state at t_end.
 //
 // Finiteness is checked once per step, on the new state, not after every stage: a non-finite
@@ -294,8 +296,8 @@ struct NoObserver {
 // tf == t0 returns at once with 0 steps). Step-size control uses the real parts of the first n_err
 // components. work holds workspace_size(n) scalars. obs(t_j, h_j, x_j, x_j_plus_1) is called after
 // each accepted step, x_j being the state at the start of the step; the pointers are valid during
-// the call only; it returns void, or bool where false stops the integration (status success,
-// t_end = t_j + h_j: the caller asked for it). The arguments are not checked here (the host
+// the call only; it returns void, or bool where false stops the integration (status cancelled,
+// t_end = t_j + h_j). The arguments are not checked here (the host
 // driver rk87_integrate does); numerical outcomes are reported in the returned stats.
 template <class S, class Rhs, class Observer>
 SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double tf, S* x, const IntegratorOptions& opt,
@@ -360,7 +362,11 @@ SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double t
       t = last ? tf : t + hs;
       ++st.steps;
       st.last_step = hs;
-      if (last || !go_on) break;
+      if (!go_on) {
+        st.status = IntegrationStatus::cancelled;
+        break;
+      }
+      if (last) break;
       f(t, static_cast<const S*>(xc), k);
       ++st.rhs_evaluations;
       if (!detail::values_finite(n, k)) {
