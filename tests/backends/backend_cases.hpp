@@ -1,9 +1,7 @@
 // The cases of the backend tests: every model with a representative problem, every backend
-// configuration, and the helpers that run and compare them.
+// configuration, and the helpers that run them (compared with sens_test/compare.hpp).
 #pragma once
 
-#include <algorithm>
-#include <array>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -13,7 +11,6 @@
 #include <sens/backends/finite_difference.hpp>
 #include <sens/backends/hyperdual.hpp>
 #include <sens/backends/variational.hpp>
-#include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/integrator/rk87.hpp>
 #include <sens/model_adapter.hpp>
@@ -24,6 +21,9 @@
 #include <sens/models/two_body_j2.hpp>
 #include <string>
 #include <vector>
+
+#include "sens_test/compare.hpp"
+#include "sens_test/reference_orbit.hpp"
 
 namespace sens_test {
 
@@ -55,19 +55,12 @@ inline const sens::Dynamics& dynamics_of(const std::string& name) {
   return two_body;
 }
 
-// The seed's Table 1 orbit (a = 8300 km, e = 0.49, i = 35, RAAN = 20, argp = 9, nu = 0 deg).
-inline Vec seed_state() {
-  const std::array<double, 6> x =
-      sens::elements_to_cartesian({8300.0, 0.49, 35 * deg, 20 * deg, 9 * deg, 0.0}, 398600.4418);
-  return Vec(x.begin(), x.end());
-}
-inline double seed_period() { return 2 * pi * std::sqrt(8300.0 * 8300.0 * 8300.0 / 398600.4418); }
-
 inline ModelCase model_case(const std::string& name) {
+  // The reference orbit (sens_test/reference_orbit.hpp), one period.
   if (name == "two_body") return {name, &dynamics_of(name), seed_state(), {}, seed_period(), 1e-14};
   if (name == "two_body_j2") {
     // A 7000 km, 51.6 deg inclined, slightly eccentric LEO orbit, about one period.
-    const double r = 7000.0, v = 1.01 * std::sqrt(398600.4418 / r), inc = 51.6 * deg;
+    const double r = 7000.0, v = 1.01 * std::sqrt(kMu / r), inc = 51.6 * deg;
     return {name, &dynamics_of(name), {r, 0.0, 0.0, 0.0, v * std::cos(inc), v * std::sin(inc)}, {}, 6000.0, 1e-14};
   }
   if (name == "cr3bp") return {name, &dynamics_of(name), {0.45, -0.6, 0.2, 0.3, -0.15, 0.05}, {}, 3.0, 1e-14};
@@ -147,17 +140,6 @@ inline Vec integrate_double(const sens::Dynamics& d, Vec x, const Vec& u, double
   const sens::IntegrationStats st = sens::rk87_integrate(f, d.state_dim(), d.state_dim(), 0.0, tf, x.data(), opt, ws);
   if (st.status != sens::IntegrationStatus::success) x.assign(x.size(), std::nan(""));
   return x;
-}
-
-// max |a - b| / max |b| (as `sens validate` reports it); 0 for two empty vectors.
-inline double rel_diff(const Vec& a, const Vec& b) {
-  if (a.size() != b.size()) return std::nan("");
-  double num = 0.0, den = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    num = std::max(num, std::abs(a[i] - b[i]));
-    den = std::max(den, std::abs(b[i]));
-  }
-  return den > 0.0 ? num / den : num;
 }
 
 // The `variational` reference of a model (directional rhs, order 2), computed once per process.

@@ -78,18 +78,19 @@ TEST_P(BackendAgreement, MatchesVariational) {
   ASSERT_EQ(r.xf.size(), static_cast<std::size_t>(n));
   ASSERT_EQ(r.stm.size(), static_cast<std::size_t>(n * n));
   ASSERT_EQ(r.dxf_du.size(), static_cast<std::size_t>(n * m));
-  const double exf = rel_diff(r.xf, ref.xf), estm = rel_diff(r.stm, ref.stm), edu = rel_diff(r.dxf_du, ref.dxf_du);
-  const double estt = bc.order == 2 ? rel_diff(r.stt, ref.stt) : 0.0;
+  const double exf = max_rel_diff(r.xf, ref.xf), estm = max_rel_diff(r.stm, ref.stm),
+               edu = max_rel_diff(r.dxf_du, ref.dxf_du);
+  const double estt = bc.order == 2 ? max_rel_diff(r.stt, ref.stt) : 0.0;
   std::printf("[agreement] %-20s %-16s xf %.2e  stm %.2e  stt %.2e  dxf_du %.2e\n", bc.label.c_str(), model.c_str(),
               exf, estm, estt, edu);
   EXPECT_EQ(r.xf, ref.xf) << "the state should be bit-identical to variational's";
-  EXPECT_LE(estm, tol.stm);
+  EXPECT_TRUE(near_rel("stm", r.stm, ref.stm, tol.stm));
   if (m > 0) {
-    EXPECT_LE(edu, tol.du);
+    EXPECT_TRUE(near_rel("dxf_du", r.dxf_du, ref.dxf_du, tol.du));
   }
   if (bc.order == 2) {
     ASSERT_EQ(r.stt.size(), static_cast<std::size_t>(n * n * n));
-    EXPECT_LE(estt, tol.stt);
+    EXPECT_TRUE(near_rel("stt", r.stt, ref.stt, tol.stt));
     // The STT is symmetric in its last two indices, exactly.
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)

@@ -3,6 +3,7 @@
 // dual over many revolutions, and control sensitivities against a perturbed re-propagation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -59,7 +60,7 @@ TEST_P(FiniteDifferenceOrder, StmErrorFallsAsHToTheStencilOrder) {
     const sens::Result r =
         run(mc, "finite-difference", {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 1, false, tf);
     hs.push_back(h);
-    errs.push_back(rel_diff(r.stm, exact.stm));
+    errs.push_back(max_rel_diff(r.stm, exact.stm));
   }
   const double slope = loglog_slope(hs, errs);
   std::printf("[fd-order] CD%d:", oc.stencil);
@@ -89,7 +90,7 @@ TEST_P(FiniteDifferenceSttOrder, SttErrorFallsAsHToTheStencilOrder) {
     const sens::Result r =
         run(mc, "finite-difference", {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 2, false, tf);
     hs.push_back(h);
-    errs.push_back(rel_diff(r.stt, exact.stt));
+    errs.push_back(max_rel_diff(r.stt, exact.stt));
   }
   const double slope = loglog_slope(hs, errs);
   std::printf("[fd-order] STT CD%d:", oc.stencil);
@@ -115,10 +116,12 @@ TEST(FiniteDifferenceScan, ErrorCurvesAreVShaped) {
     for (double h = 1e-1; h > 1e-13; h /= 10) {
       const sens::Result r =
           run(mc, "finite-difference", {{"stencil", std::to_string(stencil)}, {"step", fmt_step(h)}}, 1, false, tf);
-      errs.push_back(rel_diff(r.stm, exact.stm));
+      errs.push_back(max_rel_diff(r.stm, exact.stm));
       std::printf(" %.0e:%.1e", h, errs.back());
     }
     std::printf("\n");
+    // A NaN (or a missing STM) at a middle step would not be seen by min_element.
+    for (double e : errs) EXPECT_TRUE(std::isfinite(e)) << "CD" << stencil << ": error " << e;
     const double best = *std::min_element(errs.begin(), errs.end());
     EXPECT_LT(best, 1e-3 * errs.front()) << "CD" << stencil;
     EXPECT_LT(best, 1e-3 * errs.back()) << "CD" << stencil;
@@ -135,14 +138,16 @@ TEST(ComplexStep, StaysAccurateToTinyStepsWhileCd5Degrades) {
   const sens::Result exact = run(mc, "dual", {}, 1);
   for (double h : {1e-8, 1e-12, 1e-20, 1e-30, 1e-50, 1e-100}) {
     const sens::Result cs = run(mc, "complex-step", {{"step", fmt_step(h)}}, 1);
-    const double e = rel_diff(cs.stm, exact.stm);
+    const double e = max_rel_diff(cs.stm, exact.stm);
     std::printf("[complex-step] h %.0e: stm error vs dual %.2e\n", h, e);
-    EXPECT_LT(e, 1e-12) << "h = " << h;
+    EXPECT_TRUE(near_rel_lt("complex-step stm", cs.stm, exact.stm, 1e-12)) << "h = " << h;
   }
   double cd5_small = 0.0;
   for (double h : {1e-3, 1e-6, 1e-9, 1e-11}) {
     const sens::Result fd = run(mc, "finite-difference", {{"stencil", "5"}, {"step", fmt_step(h)}}, 1);
-    const double e = rel_diff(fd.stm, exact.stm);
+    // An empty or non-finite STM would make the error below infinite or NaN, not large.
+    EXPECT_TRUE(sized_and_finite("CD5 stm", fd.stm, exact.stm.size())) << "h = " << h;
+    const double e = max_rel_diff(fd.stm, exact.stm);
     std::printf("[complex-step] CD5 h %.0e: stm error vs dual %.2e\n", h, e);
     cd5_small = e;
   }
@@ -159,12 +164,20 @@ TEST(HyperDual, PairsEqualsVector) {
     const ModelCase mc = model_case(model);
     const sens::Result v = run(mc, "hyperdual", {{"mode", "vector"}}, 2);
     const sens::Result p = run(mc, "hyperdual", {{"mode", "pairs"}}, 2);
-    const double es = rel_diff(p.stm, v.stm), et = rel_diff(p.stt, v.stt), eu = rel_diff(p.dxf_du, v.dxf_du);
+    const double es = max_rel_diff(p.stm, v.stm), et = max_rel_diff(p.stt, v.stt),
+                 eu = max_rel_diff(p.dxf_du, v.dxf_du);
     std::printf("[hyperdual] pairs vs vector %-16s stm %.2e  stt %.2e  dxf_du %.2e\n", model.c_str(), es, et, eu);
     EXPECT_EQ(p.xf, v.xf) << model;
-    EXPECT_EQ(es, 0.0) << model;
-    EXPECT_EQ(et, 0.0) << model;  // 1.3e-17 .. 3.4e-14 before HyperPair's e12 followed HyperDual's order
-    EXPECT_EQ(eu, 0.0) << model;
+    EXPECT_TRUE(near_rel("stm", p.stm, v.stm, 0.0)) << model;
+    // 1.3e-17 .. 3.4e-14 before HyperPair's e12 followed HyperDual's order
+    EXPECT_TRUE(near_rel("stt", p.stt, v.stt, 0.0)) << model;
+    const int n = mc.dynamics->state_dim(), m = mc.dynamics->control_dim();
+    ASSERT_EQ(v.dxf_du.size(), static_cast<std::size_t>(n * m)) << model;
+    if (m > 0) {
+      EXPECT_TRUE(near_rel("dxf_du", p.dxf_du, v.dxf_du, 0.0)) << model;
+    } else {
+      EXPECT_TRUE(p.dxf_du.empty()) << model;
+    }
   }
 }
 
@@ -182,18 +195,18 @@ TEST_P(HyperDualVsDual, StmAgreesAfterManyRevolutions) {
   const sens::Result h = run(mc, "hyperdual", {}, 1, false, tf);
   const sens::Result v1 = run(mc, "variational", {}, 1, false, tf);
   const sens::Result v2 = run(mc, "variational", {}, 2, false, tf);
-  const double e = rel_diff(h.stm, d.stm);
+  const double e = max_rel_diff(h.stm, d.stm);
   // Where the difference comes from: variational order 1 evaluates f at Dual points, order 2 at
   // HyperDual points.
   std::printf(
       "[hyperdual] %3d revs: stm hyperdual vs dual %.2e%s; variational o1 vs dual %.2e, o2 vs hyperdual %.2e,"
       " o1 vs o2 %.2e\n",
-      revs, e, h.stm == d.stm ? " (bit-identical)" : "", rel_diff(v1.stm, d.stm), rel_diff(v2.stm, h.stm),
-      rel_diff(v1.stm, v2.stm));
+      revs, e, h.stm == d.stm ? " (bit-identical)" : "", max_rel_diff(v1.stm, d.stm), max_rel_diff(v2.stm, h.stm),
+      max_rel_diff(v1.stm, v2.stm));
   EXPECT_EQ(h.xf, d.xf);
   // Before the gradient rules were unified (double / HyperDual differed by one rounding) this was
   // 7.7e-16, 4.1e-13 and 1.5e-12 after 1, 10 and 100 revolutions.
-  EXPECT_EQ(e, 0.0);
+  EXPECT_TRUE(near_rel("stm", h.stm, d.stm, 0.0));
   EXPECT_EQ(h.stm, d.stm);
   EXPECT_EQ(v1.stm, d.stm);
   EXPECT_EQ(v2.stm, h.stm);
@@ -246,10 +259,10 @@ TEST_P(ControlSensitivities, MatchPerturbedRepropagation) {
   const double tol = GetParam() == "orbit_raising" ? 1e-9 : 2e-10;
   for (const Run& rr : runs) {
     const sens::Result r = run(mc, rr.backend, rr.options, rr.order);
-    const double e = rel_diff(r.dxf_du, fd);
+    const double e = max_rel_diff(r.dxf_du, fd);
     std::printf("[controls] %-16s %-22s dxf_du vs perturbed re-propagation %.2e\n", GetParam().c_str(),
                 rr.label.c_str(), e);
-    EXPECT_LE(e, tol) << rr.label;
+    EXPECT_TRUE(near_rel("dxf_du", r.dxf_du, fd, tol)) << rr.label;
   }
 }
 
