@@ -1,41 +1,25 @@
-// Shared helpers of the physics tests: the seed orbit, propagation with `variational`, and the
-// relative difference used throughout (max |a - b| / max |b|, as `sens validate` reports it).
+// Shared helpers of the physics tests: propagation of the reference orbit
+// (sens_test/reference_orbit.hpp) with `variational`; comparisons from sens_test/compare.hpp.
 #pragma once
 
-#include <algorithm>
-#include <array>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <sens/backends/variational.hpp>
-#include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
 #include <string>
 #include <vector>
 
+#include "sens_test/compare.hpp"
+#include "sens_test/reference_orbit.hpp"
+
 namespace sens_test {
 
 using Vec = std::vector<double>;
 constexpr double pi = std::numbers::pi;
 constexpr double deg = pi / 180.0;
-constexpr double kMu = 398600.4418;  // km^3/s^2, the two_body default
-
-// The seed's Table 1 orbit: a = 8300 km, e = 0.49, i = 35, RAAN = 20, argp = 9, nu = 0 deg.
-inline std::array<double, 6> seed_state() {
-  sens::OrbitalElements el;
-  el.a = 8300.0;
-  el.e = 0.49;
-  el.i = 35.0 * deg;
-  el.raan = 20.0 * deg;
-  el.argp = 9.0 * deg;
-  el.nu = 0.0;
-  return sens::elements_to_cartesian(el, kMu);
-}
-
-// Keplerian period of the seed orbit, 2 pi sqrt(a^3 / mu).
-inline double seed_period() { return 2.0 * pi * std::sqrt(8300.0 * 8300.0 * 8300.0 / kMu); }
 
 inline const sens::Dynamics& two_body() {
   static const sens::ModelDynamics<sens::models::TwoBody> d;
@@ -60,26 +44,9 @@ inline const sens::Result& seed_run(int revs) {
   static std::map<int, sens::Result> cache;
   auto it = cache.find(revs);
   if (it == cache.end()) {
-    const std::array<double, 6> x0 = seed_state();
-    it = cache.emplace(revs, propagate_variational(Vec(x0.begin(), x0.end()), revs * seed_period(), 2)).first;
+    it = cache.emplace(revs, propagate_variational(seed_state(), revs * seed_period(), 2)).first;
   }
   return it->second;
-}
-
-// max |a - b| / max |b|.
-inline double rel_diff(const Vec& a, const Vec& b) {
-  double num = 0.0, den = 0.0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
-    num = std::max(num, std::abs(a[i] - b[i]));
-    den = std::max(den, std::abs(b[i]));
-  }
-  return den > 0.0 ? num / den : num;
-}
-
-inline double max_abs(const Vec& a) {
-  double m = 0.0;
-  for (double v : a) m = std::max(m, std::abs(v));
-  return m;
 }
 
 }  // namespace sens_test

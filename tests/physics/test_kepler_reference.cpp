@@ -120,14 +120,15 @@ KeplerReference kepler_reference(const std::array<double, 6>& x0, double dt) {
 // anomaly is pi/2, and x(t) must match elements_to_cartesian at the true anomaly that Kepler's
 // equation gives there (solved here by plain fixed-point iteration, a different algorithm).
 TEST(KeplerReference, MatchesElementsAtAQuarterPeriod) {
-  const double e = 0.49, mean = pi / 2;
+  const double e = seed_orbit.e, mean = pi / 2;
   double ecc = mean;
   for (int it = 0; it < 200; ++it) ecc = mean + e * std::sin(ecc);
   const double nu = 2.0 * std::atan(std::sqrt((1 + e) / (1 - e)) * std::tan(ecc / 2));
-  sens::OrbitalElements el{8300.0, e, 35.0 * deg, 20.0 * deg, 9.0 * deg, nu};
+  sens::OrbitalElements el = seed_elements();
+  el.nu = nu;
   const std::array<double, 6> expected = sens::elements_to_cartesian(el, kMu);
-  const std::array<double, 6> x = kepler(seed_state(), 0.25 * seed_period(), kMu);
-  EXPECT_LT(rel_diff(Vec(x.begin(), x.end()), Vec(expected.begin(), expected.end())), 1e-14);
+  const std::array<double, 6> x = kepler(seed_state_array(), 0.25 * seed_period(), kMu);
+  EXPECT_TRUE(near_rel_lt("xf", x, expected, 1e-14));
 }
 
 // The hyper-dual derivative parts against central differences of the same closed form in long
@@ -135,7 +136,7 @@ TEST(KeplerReference, MatchesElementsAtAQuarterPeriod) {
 // stencil, O(h^2)), off and on whole revolutions. Measured: STM 7.5e-14, 8.8e-14, 1.3e-13 and STT
 // 1.2e-8, 5.7e-9, 6.6e-7 (the stencils' error) after 0.3, 1 and 10 revolutions.
 TEST(KeplerReference, DerivativesMatchLongDoubleCentralDifferences) {
-  const std::array<double, 6> x0 = seed_state();
+  const std::array<double, 6> x0 = seed_state_array();
   const long double step[6] = {1e-2L, 1e-2L, 1e-2L, 1e-5L, 1e-5L, 1e-5L};  // km, km/s
   for (double revs : {0.3, 1.0, 10.0}) {
     const double dt = revs * seed_period();
@@ -161,11 +162,12 @@ TEST(KeplerReference, DerivativesMatchLongDoubleCentralDifferences) {
           stt_fd[i * 36 + j * 6 + k] = static_cast<double>((pp[i] - pm[i] - mp[i] + mm[i]) / (4 * step[j] * step[k]));
       }
     }
-    const double e1 = rel_diff(ref.stm, stm_fd), e2 = rel_diff(ref.stt, stt_fd);
+    const double e1 = max_rel_diff(ref.stm, stm_fd), e2 = max_rel_diff(ref.stt, stt_fd);
     std::printf("[kepler] %4.1f revs: hyper-dual vs long-double central differences: stm %.2e, stt %.2e\n", revs, e1,
                 e2);
-    EXPECT_LT(e1, 1e-12) << revs << " revolutions";
-    EXPECT_LT(e2, 1e-5) << revs << " revolutions";  // the O(h^2) stencil's truncation error
+    EXPECT_TRUE(near_rel_lt("stm", ref.stm, stm_fd, 1e-12)) << revs << " revolutions";
+    // the O(h^2) stencil's truncation error
+    EXPECT_TRUE(near_rel_lt("stt", ref.stt, stt_fd, 1e-5)) << revs << " revolutions";
   }
 }
 
@@ -174,7 +176,7 @@ TEST(KeplerReference, DerivativesMatchLongDoubleCentralDifferences) {
 // revolutions (linear in the number of revolutions: the rounding of the period k P), well below
 // the integrator's error against it.
 TEST(KeplerReference, ValuePartAgreesWithLongDouble) {
-  const std::array<double, 6> x0 = seed_state();
+  const std::array<double, 6> x0 = seed_state_array();
   std::array<long double, 6> xl;
   for (int i = 0; i < 6; ++i) xl[i] = x0[i];
   for (int revs : {1, 10, 100}) {
@@ -187,9 +189,9 @@ TEST(KeplerReference, ValuePartAgreesWithLongDouble) {
       EXPECT_EQ(ref.xf[i], xd[i]) << "hyper-dual value part differs from the double closed form";
       xlong[i] = static_cast<double>(xx[i]);
     }
-    const double e = rel_diff(ref.xf, xlong);
+    const double e = max_rel_diff(ref.xf, xlong);
     std::printf("[kepler] %3d revs: double vs long-double closed form: xf %.2e\n", revs, e);
-    EXPECT_LT(e, 1e-13 * revs);
+    EXPECT_TRUE(near_rel_lt("xf", ref.xf, xlong, 1e-13 * revs));
   }
 }
 
@@ -204,21 +206,22 @@ class VariationalVsKepler : public ::testing::TestWithParam<Accuracy> {};
 
 TEST_P(VariationalVsKepler, StateStmAndSttAgree) {
   const Accuracy acc = GetParam();
-  const std::array<double, 6> x0 = seed_state();
+  const std::array<double, 6> x0 = seed_state_array();
   const double dt = acc.revs * seed_period();
   const sens::Result& r = seed_run(acc.revs);
   const KeplerReference ref = kepler_reference(x0, dt);
   ASSERT_EQ(r.xf.size(), 6u);
   ASSERT_EQ(r.stm.size(), 36u);
   ASSERT_EQ(r.stt.size(), 216u);
-  const double exf = rel_diff(r.xf, ref.xf), estm = rel_diff(r.stm, ref.stm), estt = rel_diff(r.stt, ref.stt);
+  const double exf = max_rel_diff(r.xf, ref.xf), estm = max_rel_diff(r.stm, ref.stm),
+               estt = max_rel_diff(r.stt, ref.stt);
   std::printf(
       "[kepler] %3d revs (%ld steps): variational vs analytic: xf %.2e  stm %.2e  stt %.2e"
       "  (max|stm| %.3g, max|stt| %.3g)\n",
       acc.revs, r.steps, exf, estm, estt, max_abs(ref.stm), max_abs(ref.stt));
-  EXPECT_LT(exf, acc.xf);
-  EXPECT_LT(estm, acc.stm);
-  EXPECT_LT(estt, acc.stt);
+  EXPECT_TRUE(near_rel_lt("xf", r.xf, ref.xf, acc.xf));
+  EXPECT_TRUE(near_rel_lt("stm", r.stm, ref.stm, acc.stm));
+  EXPECT_TRUE(near_rel_lt("stt", r.stt, ref.stt, acc.stt));
 }
 
 // Bounds: the errors measured on this machine (g++ 12, x86-64) times about 5. They grow with the
@@ -236,13 +239,16 @@ INSTANTIATE_TEST_SUITE_P(SeedOrbit, VariationalVsKepler,
 // The difference to the analytic reference is the integrator's error, not the reference's: it
 // falls in proportion to the tolerance (10 revolutions; 1e-12 -> 1e-13 -> 1e-14).
 TEST(VariationalVsKepler, ErrorFallsWithTheTolerance) {
-  const std::array<double, 6> x0 = seed_state();
+  const std::array<double, 6> x0 = seed_state_array();
   const double dt = 10 * seed_period();
   const KeplerReference ref = kepler_reference(x0, dt);
   double prev_stm = 0.0, prev_stt = 0.0;
   for (double tol : {1e-12, 1e-13, 1e-14}) {
-    const sens::Result r = propagate_variational(Vec(x0.begin(), x0.end()), dt, 2, tol);
-    const double estm = rel_diff(r.stm, ref.stm), estt = rel_diff(r.stt, ref.stt);
+    const sens::Result r = propagate_variational(seed_state(), dt, 2, tol);
+    // The ratios below are only meaningful between complete, finite results.
+    ASSERT_TRUE(sized_and_finite("stm", r.stm, ref.stm.size())) << "tol " << tol;
+    ASSERT_TRUE(sized_and_finite("stt", r.stt, ref.stt.size())) << "tol " << tol;
+    const double estm = max_rel_diff(r.stm, ref.stm), estt = max_rel_diff(r.stt, ref.stt);
     std::printf("[kepler]  10 revs, tol %.0e: stm %.2e  stt %.2e\n", tol, estm, estt);
     if (prev_stm > 0.0) {
       EXPECT_LT(estm, prev_stm / 5) << "tol " << tol;
@@ -255,15 +261,16 @@ TEST(VariationalVsKepler, ErrorFallsWithTheTolerance) {
 
 // Backwards in time: one revolution back from the seed state.
 TEST(VariationalVsKepler, BackwardOneRevolution) {
-  const std::array<double, 6> x0 = seed_state();
+  const std::array<double, 6> x0 = seed_state_array();
   const double dt = -seed_period();
-  const sens::Result r = propagate_variational(Vec(x0.begin(), x0.end()), dt, 2);
+  const sens::Result r = propagate_variational(seed_state(), dt, 2);
   const KeplerReference ref = kepler_reference(x0, dt);
-  const double exf = rel_diff(r.xf, ref.xf), estm = rel_diff(r.stm, ref.stm), estt = rel_diff(r.stt, ref.stt);
+  const double exf = max_rel_diff(r.xf, ref.xf), estm = max_rel_diff(r.stm, ref.stm),
+               estt = max_rel_diff(r.stt, ref.stt);
   std::printf("[kepler]  -1 revs: variational vs analytic: xf %.2e  stm %.2e  stt %.2e\n", exf, estm, estt);
-  EXPECT_LT(exf, 2e-13);  // measured 1.9e-14, 2.9e-14, 1.1e-14
-  EXPECT_LT(estm, 2e-13);
-  EXPECT_LT(estt, 2e-13);
+  EXPECT_TRUE(near_rel_lt("xf", r.xf, ref.xf, 2e-13));  // measured 1.9e-14, 2.9e-14, 1.1e-14
+  EXPECT_TRUE(near_rel_lt("stm", r.stm, ref.stm, 2e-13));
+  EXPECT_TRUE(near_rel_lt("stt", r.stt, ref.stt, 2e-13));
 }
 
 }  // namespace

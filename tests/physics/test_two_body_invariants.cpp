@@ -31,7 +31,7 @@ Mat6 to_mat6(const Vec& stm) {
 // D J D = (T/L^2) J, so it is symplectic iff Phi is; but its entries are all O(1) at t = 0, so
 // "to rounding relative to |Phi|^2" means the same for every block.
 Mat6 dimensionless(const Mat6& phi) {
-  const double len = 8300.0, time = seed_period() / (2 * pi);
+  const double len = seed_orbit.a, time = seed_period() / (2 * pi);
   Eigen::Matrix<double, 6, 1> d;
   d << 1 / len, 1 / len, 1 / len, time / len, time / len, time / len;
   return d.asDiagonal() * phi * d.cwiseInverse().asDiagonal();
@@ -48,11 +48,6 @@ Mat6 symplectic_j() {
 double energy(const Vec& x) {
   const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
   return 0.5 * (x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) - kMu / r;
-}
-
-Vec seed_vec() {
-  const std::array<double, 6> x0 = seed_state();
-  return Vec(x0.begin(), x0.end());
 }
 
 class SeedOrbitInvariants : public ::testing::TestWithParam<int> {};
@@ -89,7 +84,7 @@ TEST_P(SeedOrbitInvariants, StmIsSymplectic) {
 // 1.1e-14 relative after 1, 10, 100 revolutions).
 TEST_P(SeedOrbitInvariants, EnergyIsConserved) {
   const sens::Result& r = seed_run(GetParam());
-  const Vec x0 = seed_vec();
+  const Vec x0 = seed_state();
   const double drift = std::abs(energy(r.xf) - energy(x0)) / std::abs(energy(x0));
   std::printf("[invariants] %3d revs: relative energy drift %.2e\n", GetParam(), drift);
   EXPECT_LT(drift, 1e-13 * GetParam());
@@ -109,16 +104,16 @@ INSTANTIATE_TEST_SUITE_P(Revolutions, SeedOrbitInvariants, ::testing::Values(1, 
 // The explicit rhs mode (f_x and f_xx formed, Eq. 2-3 as matrix products) keeps the STT exactly
 // symmetric too, and agrees with the directional mode to rounding.
 TEST(SeedOrbit, ExplicitRhsSttIsExactlySymmetricAndMatchesDirectional) {
-  const sens::Result r = propagate_variational(seed_vec(), seed_period(), 2, 1e-14, {{"rhs", "explicit"}});
+  const sens::Result r = propagate_variational(seed_state(), seed_period(), 2, 1e-14, {{"rhs", "explicit"}});
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j)
       for (int k = 0; k < j; ++k) ASSERT_EQ(r.stt[i * 36 + j * 6 + k], r.stt[i * 36 + k * 6 + j]) << i << j << k;
   const sens::Result& d = seed_run(1);
-  const double e1 = rel_diff(r.stm, d.stm), e2 = rel_diff(r.stt, d.stt);
+  const double e1 = max_rel_diff(r.stm, d.stm), e2 = max_rel_diff(r.stt, d.stt);
   std::printf("[invariants] 1 rev: explicit vs directional rhs: stm %.2e, stt %.2e\n", e1, e2);
   EXPECT_EQ(r.xf, d.xf);
-  EXPECT_LT(e1, 1e-13);
-  EXPECT_LT(e2, 1e-13);
+  EXPECT_TRUE(near_rel_lt("stm", r.stm, d.stm, 1e-13));
+  EXPECT_TRUE(near_rel_lt("stt", r.stt, d.stt, 1e-13));
 }
 
 // Perturbed re-propagation over one revolution (seed Eq. 1), d from (0.25 km, 0.2 m/s) to
@@ -126,7 +121,7 @@ TEST(SeedOrbit, ExplicitRhsSttIsExactlySymmetricAndMatchesDirectional) {
 // first-order residual, O(|d|^2)) and e2 = |dx - Phi d - 1/2 Psi[d, d]| (O(|d|^3)), e2 << e1 and
 // e2 grows eightfold when d doubles.
 TEST(SeedOrbit, PerturbedRepropagationIsSecondOrderAccurate) {
-  const Vec x0 = seed_vec();
+  const Vec x0 = seed_state();
   const double tf = seed_period();
   const sens::Result& r = seed_run(1);
   const Vec dir = {1.0, -0.7, 0.4, 0.9e-3, 0.6e-3, -0.8e-3};  // km and km/s
