@@ -1,11 +1,13 @@
 // Shared fixtures of the parallel / cuda tests: one propagation problem per model, the models built
-// from their single header with that header's text as device source (as the model plugins do).
+// from their single header with that header's text as device source (as the model plugins do), and
+// the comparison of two results.
 #pragma once
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 #include <memory>
-#include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/cr3bp.hpp>
@@ -16,6 +18,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "sens_test/compare.hpp"
+#include "sens_test/reference_orbit.hpp"
 
 namespace sens_test {
 
@@ -41,14 +46,6 @@ struct Case {
   double tof = 0.0;
 };
 
-// The seed orbit: a = 8300 km, e = 0.49, i = 35, raan = 20, argp = 9, nu = 0 deg.
-inline std::vector<double> seed_orbit_state() {
-  constexpr double deg = 3.14159265358979323846 / 180.0;
-  const auto x = sens::elements_to_cartesian({8300.0, 0.49, 35 * deg, 20 * deg, 9 * deg, 0.0}, 398600.4418);
-  return {x.begin(), x.end()};
-}
-inline double seed_orbit_period() { return 2 * 3.14159265358979323846 * std::sqrt(std::pow(8300.0, 3) / 398600.4418); }
-
 template <class M>
 std::shared_ptr<sens::Dynamics> make_model(const std::string& header, const char* type) {
   return std::make_shared<sens::ModelDynamics<M>>(model_source(header), type);
@@ -57,16 +54,14 @@ std::shared_ptr<sens::Dynamics> make_model(const std::string& header, const char
 inline std::vector<Case> all_cases() {
   using namespace sens::models;
   std::vector<Case> c;
-  c.push_back({"two_body",
-               make_model<TwoBody>("two_body.hpp", "sens::models::TwoBody"),
-               seed_orbit_state(),
-               {},
-               3 * seed_orbit_period()});
+  // The reference orbit (sens_test/reference_orbit.hpp), three and two periods.
+  c.push_back(
+      {"two_body", make_model<TwoBody>("two_body.hpp", "sens::models::TwoBody"), seed_state(), {}, 3 * seed_period()});
   c.push_back({"two_body_j2",
                make_model<TwoBodyJ2>("two_body_j2.hpp", "sens::models::TwoBodyJ2"),
-               seed_orbit_state(),
+               seed_state(),
                {},
-               2 * seed_orbit_period()});
+               2 * seed_period()});
   // An Earth-Moon L1 Lyapunov-like start, one nondimensional period.
   c.push_back(
       {"cr3bp", make_model<Cr3bp>("cr3bp.hpp", "sens::models::Cr3bp"), {0.8234, 0.0, 0.0, 0.0, 0.1263, 0.0}, {}, 2.7});
@@ -96,17 +91,18 @@ inline sens::Problem problem_for(const Case& c, int order, double tol = 1e-13) {
   return p;
 }
 
-// max |a - b| / max |b| (the CLI's `validate` measure).
-inline double rel_diff(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) return INFINITY;
-  double num = 0, den = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double d = std::fabs(a[i] - b[i]);
-    if (!(d <= num)) num = d;
-    den = std::fmax(den, std::fabs(b[i]));
+// `a` is `ref` to within `tol` (max |a - b| / max |b|, sens_test/compare.hpp), with the same number
+// of steps and the state to 1e-15; the STT where `ref` has order 2, dxf/du where `ref` has it.
+inline void expect_same(const sens::Result& a, const sens::Result& ref, double tol, const std::string& what) {
+  EXPECT_EQ(a.steps, ref.steps) << what;
+  EXPECT_TRUE(near_rel("xf", a.xf, ref.xf, 1e-15)) << what;
+  EXPECT_TRUE(near_rel("stm", a.stm, ref.stm, tol)) << what;
+  if (ref.order == 2) {
+    EXPECT_TRUE(near_rel("stt", a.stt, ref.stt, tol)) << what;
   }
-  if (std::isnan(num)) return num;
-  return den == 0 ? (num == 0 ? 0 : INFINITY) : num / den;
+  if (!ref.dxf_du.empty()) {
+    EXPECT_TRUE(near_rel("dxf_du", a.dxf_du, ref.dxf_du, tol)) << what;
+  }
 }
 
 }  // namespace sens_test

@@ -88,18 +88,6 @@ TEST(CudaNoDevice, PropagateSaysThatNoDeviceIsPresent) {
   }
 }
 
-void expect_same(const sens::Result& a, const sens::Result& ref, double tol, const std::string& what) {
-  EXPECT_EQ(a.steps, ref.steps) << what;
-  EXPECT_LE(rel_diff(a.xf, ref.xf), 1e-15) << what;
-  EXPECT_LE(rel_diff(a.stm, ref.stm), tol) << what;
-  if (ref.order == 2) {
-    EXPECT_LE(rel_diff(a.stt, ref.stt), tol) << what;
-  }
-  if (!ref.dxf_du.empty()) {
-    EXPECT_LE(rel_diff(a.dxf_du, ref.dxf_du), tol) << what;
-  }
-}
-
 TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
   SENS_REQUIRE_DEVICE();
   sens::backends::CudaBackend cuda;
@@ -170,19 +158,19 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
-    p.tf = 100 * seed_orbit_period();
+    p.tf = 100 * seed_period();
     const auto ref =
         sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
     const auto rc = sens::propagate(*c.dynamics, cuda, p);
-    const double dm = rel_diff(rc.stm, ref.stm), dt = order == 2 ? rel_diff(rc.stt, ref.stt) : 0.0;
+    const double dm = max_rel_diff(rc.stm, ref.stm), dt = order == 2 ? max_rel_diff(rc.stt, ref.stt) : 0.0;
     p.options = {{"reduce", "tree"}};
     const auto rt = sens::propagate(*c.dynamics, cuda, p);
     p.options = {{"reduce", "sequential"}};
     const auto rs = sens::propagate(*c.dynamics, cuda, p);
     std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm " << dm << " stt " << dt
-              << "; sequential: stm " << rel_diff(rs.stm, ref.stm) << " stt "
-              << (order == 2 ? rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm " << rel_diff(rt.stm, ref.stm)
-              << " stt " << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
+              << "; sequential: stm " << max_rel_diff(rs.stm, ref.stm) << " stt "
+              << (order == 2 ? max_rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm " << max_rel_diff(rt.stm, ref.stm)
+              << " stt " << (order == 2 ? max_rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
     for (const auto& d : rc.diagnostics) std::cout << "[ diag ] " << d << "\n";
     // The target is 1e-12; `dual` itself is 4.7e-12 from a quad-precision product on this mesh
     // (docs/gpu.md, "Accuracy"), so the agreement is bounded by the two methods' own rounding.
@@ -221,6 +209,7 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
       std::vector<double> xn_gpu;
       const auto gpu = sens::backends::cuda::device_step_maps(*c.dynamics, order, rec, c.u, 0, &xn_gpu);
       const int ms = sens::stepwise::map_size(w, order);
+      ASSERT_EQ(gpu.size(), static_cast<std::size_t>(count * ms)) << c.name << " order " << order;
       std::vector<double> cpu(gpu.size()), xn_cpu(static_cast<std::size_t>(count) * n);
       for (long j = 0; j < count; ++j)
         sens::dispatch_width(w, [&](auto W) {
@@ -232,16 +221,18 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
       for (long j = 0; j < count; ++j) {
         const std::vector<double> a(gpu.begin() + j * ms, gpu.begin() + (j + 1) * ms),
             b(cpu.begin() + j * ms, cpu.begin() + (j + 1) * ms);
-        worst = std::max(worst, rel_diff(a, b));
+        worst = nan_max(worst, max_rel_diff(a, b));
       }
-      const double xdiff = rel_diff(xn_gpu, xn_cpu);
+      const double xdiff = max_rel_diff(xn_gpu, xn_cpu);
       std::cout << "[ cpu/gpu ] " << c.name << " order " << order << ": max rel diff of per-step maps " << worst
                 << ", of x_next " << xdiff << "\n";
-      EXPECT_LE(worst, 1e-13) << c.name << " order " << order;
+      EXPECT_LE(worst, 1e-13) << c.name << " order " << order;  // NaN (nan_max) fails
       if (c.name == "two_body" || c.name == "two_body_j2" || c.name == "cr3bp") {
-        EXPECT_EQ(xdiff, 0.0) << c.name << ": + - * / sqrt only, so the GPU step must equal the CPU step bit for bit";
+        EXPECT_TRUE(near_rel("x_next", xn_gpu, xn_cpu, 0.0))
+            << c.name << ": + - * / sqrt only, so the GPU step must equal the CPU step bit for bit";
       } else {
-        EXPECT_LE(xdiff, 1e-14) << c.name;  // the CUDA and glibc sin/cos/exp differ by an ulp or so
+        EXPECT_TRUE(near_rel("x_next", xn_gpu, xn_cpu, 1e-14))
+            << c.name;  // the CUDA and glibc sin/cos/exp differ by an ulp or so
       }
     }
   }

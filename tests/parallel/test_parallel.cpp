@@ -15,6 +15,7 @@
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/sensitivity/compose.hpp>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -27,18 +28,6 @@ using namespace sens_test;
 
 sens::Result run(const sens::SensitivityBackend& b, const Case& c, const sens::Problem& p) {
   return sens::propagate(*c.dynamics, b, p);
-}
-
-void expect_same(const sens::Result& a, const sens::Result& ref, double tol, const std::string& what) {
-  EXPECT_EQ(a.steps, ref.steps) << what;
-  EXPECT_LE(rel_diff(a.xf, ref.xf), 1e-15) << what;
-  EXPECT_LE(rel_diff(a.stm, ref.stm), tol) << what;
-  if (ref.order == 2) {
-    EXPECT_LE(rel_diff(a.stt, ref.stt), tol) << what;
-  }
-  if (!ref.dxf_du.empty()) {
-    EXPECT_LE(rel_diff(a.dxf_du, ref.dxf_du), tol) << what;
-  }
 }
 
 TEST(Parallel, AgreesWithVariationalAndDualOnEveryModelOrder1) {
@@ -106,7 +95,7 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
-    p.tf = 100 * seed_orbit_period();
+    p.tf = 100 * seed_period();
     const auto ref = run(order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, c, p);
     p.options = {{"threads", "3"}};
     const auto rp = run(par, c, p);  // reduce=chunked, chunk 16
@@ -114,11 +103,11 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
     const auto rs = run(par, c, p);
     p.options = {{"threads", "3"}, {"reduce", "tree"}};
     const auto rt = run(par, c, p);
-    auto stt_diff = [&](const sens::Result& a) { return order == 2 ? rel_diff(a.stt, ref.stt) : 0.0; };
+    auto stt_diff = [&](const sens::Result& a) { return order == 2 ? max_rel_diff(a.stt, ref.stt) : 0.0; };
     std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm "
-              << rel_diff(rp.stm, ref.stm) << " stt " << stt_diff(rp) << "; sequential: stm "
-              << rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm " << rel_diff(rt.stm, ref.stm)
-              << " stt " << stt_diff(rt) << "\n";
+              << max_rel_diff(rp.stm, ref.stm) << " stt " << stt_diff(rp) << "; sequential: stm "
+              << max_rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm "
+              << max_rel_diff(rt.stm, ref.stm) << " stt " << stt_diff(rt) << "\n";
     expect_same(rs, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, sequential, order " + std::to_string(order));
     // The target is 1e-12. Against a quad-precision product of the same discrete map
     // (bench/fold_accuracy.cpp) `dual` itself is 4.7e-12 off, the 16-step chunks 1.9e-12 and the
@@ -136,14 +125,15 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
 double symplectic_defect(const std::vector<double>& phi) {
   const int n = 6;
   auto J = [](int a, int b) { return (a < 3 && b == a + 3) ? 1.0 : (a >= 3 && b == a - 3) ? -1.0 : 0.0; };
-  double worst = 0, scale = 0;
-  for (double v : phi) scale = std::max(scale, std::fabs(v));
+  if (phi.size() != static_cast<std::size_t>(n * n)) return INFINITY;
+  double worst = 0;
+  const double scale = max_abs(phi);  // NaN if phi is not finite, and then so is the defect
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       double s = 0;
       for (int a = 0; a < n; ++a)
         for (int b = 0; b < n; ++b) s += phi[a * n + i] * J(a, b) * phi[b * n + j];
-      worst = std::max(worst, std::fabs(s - J(i, j)));
+      worst = nan_max(worst, std::fabs(s - J(i, j)));
     }
   return worst / (scale * scale);
 }
@@ -153,7 +143,7 @@ TEST(Parallel, StmIsAsSymplecticAsDual) {
   sens::backends::DualBackend dual;
   const Case c = all_cases()[0];
   auto p = problem_for(c, 1, 1e-14);
-  p.tf = 100 * seed_orbit_period();
+  p.tf = 100 * seed_period();
   const auto rd = run(dual, c, p);
   const auto rp = run(par, c, p);
   const double sd = symplectic_defect(rd.stm), sp = symplectic_defect(rp.stm);
@@ -320,11 +310,11 @@ TEST(Stepwise, TreeProductEqualsSequentialProduct) {
     const auto counter = sens::stepwise::tree_reduce(n, order, flat.data(), static_cast<long>(maps.size()));
     std::vector<double> counter_phi(counter.begin(), counter.begin() + n * n);
     for (int i = 0; i < n; ++i) counter_phi[i * n + i] += 1.0;
-    EXPECT_LE(rel_diff(tree.phi, seq.phi), 1e-12);
-    EXPECT_LE(rel_diff(counter_phi, seq.phi), 1e-12);
+    EXPECT_TRUE(near_rel("phi", tree.phi, seq.phi, 1e-12));
+    EXPECT_TRUE(near_rel("phi", counter_phi, seq.phi, 1e-12));
     if (order == 2) {
-      EXPECT_LE(rel_diff(tree.psi, seq.psi), 1e-12);
-      EXPECT_LE(rel_diff(std::vector<double>(counter.begin() + n * n, counter.end()), seq.psi), 1e-12);
+      EXPECT_TRUE(near_rel("psi", tree.psi, seq.psi, 1e-12));
+      EXPECT_TRUE(near_rel("psi", std::span<const double>(counter).subspan(n * n), seq.psi, 1e-12));
     }
     // A power-of-two count: the binary-counter tree has tree_product's shape.
     std::vector<sens::SensitivityMap> first64(maps.begin(), maps.begin() + 64);
@@ -332,7 +322,7 @@ TEST(Stepwise, TreeProductEqualsSequentialProduct) {
     const auto c64 = sens::stepwise::tree_reduce(n, order, flat.data(), 64);
     std::vector<double> c64_phi(c64.begin(), c64.begin() + n * n);
     for (int i = 0; i < n; ++i) c64_phi[i * n + i] += 1.0;
-    EXPECT_LE(rel_diff(c64_phi, t64.phi), 1e-14);
+    EXPECT_TRUE(near_rel("phi", c64_phi, t64.phi, 1e-14));
   }
 }
 
@@ -365,9 +355,9 @@ TEST(Stepwise, ChunkFoldsComposeToTheSequentialProduct) {
       }
       std::vector<double> phi(acc.begin(), acc.begin() + n * n);
       for (int i = 0; i < n; ++i) phi[i * n + i] += 1.0;
-      EXPECT_LE(rel_diff(phi, seq.phi), 1e-12) << "chunk " << chunk << " order " << order;
+      EXPECT_TRUE(near_rel("phi", phi, seq.phi, 1e-12)) << "chunk " << chunk << " order " << order;
       if (order == 2) {
-        EXPECT_LE(rel_diff(std::vector<double>(acc.begin() + n * n, acc.end()), seq.psi), 1e-12) << "chunk " << chunk;
+        EXPECT_TRUE(near_rel("psi", std::span<const double>(acc).subspan(n * n), seq.psi, 1e-12)) << "chunk " << chunk;
       }
     }
   }
@@ -453,7 +443,7 @@ TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
     p.options = {{"threads", "3"}, {"tail_nsub", "24"}};
     const auto r24 = run(par, c, p);
     EXPECT_NE(r24.stm, ref.stm) << "order " << order;
-    EXPECT_LE(rel_diff(r24.stm, ref.stm), 1e-12) << "order " << order;
+    EXPECT_TRUE(near_rel("stm", r24.stm, ref.stm, 1e-12)) << "order " << order;
   }
 }
 
