@@ -10,9 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "sens_test/compare.hpp"
+
 namespace {
 
 using sens::SensitivityMap;
+using sens_test::max_abs;
+using sens_test::max_rel_diff;
+using sens_test::near_rel_lt;
 
 // Random map with entries of mixed magnitude (sign * 10^U(-2, 2)); psi symmetric in its last two
 // indices when `symmetric`.
@@ -56,21 +61,6 @@ SensitivityMap orthogonal_map(int n, int order, std::mt19937_64& rng) {
       for (int j = 0; j < n; ++j)
         for (int k = j; k < n; ++k) m.psi[(i * n + j) * n + k] = m.psi[(i * n + k) * n + j] = 0.01 * u(rng);
   return m;
-}
-
-double max_abs(const std::vector<double>& v) {
-  double m = 0;
-  for (double x : v) m = std::max(m, std::fabs(x));
-  return m;
-}
-
-// max |a - b| / max |b|.
-double rel_diff(const std::vector<double>& a, const std::vector<double>& b) {
-  EXPECT_EQ(a.size(), b.size());
-  double m = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::fabs(a[i] - b[i]));
-  const double s = max_abs(b);
-  return s > 0 ? m / s : m;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -199,11 +189,11 @@ SensitivityMap jet_derivatives(F f, const double* x) {
 TEST(Compose, HandDerivativesOfTestMapsAreRight) {
   const double x[3] = {0.7, -1.3, 0.4};
   const SensitivityMap g = derivatives_g(x), gj = jet_derivatives([](const Jet2*a, Jet2*b) { map_g(a, b); }, x);
-  EXPECT_LT(rel_diff(g.phi, gj.phi), 1e-15);
-  EXPECT_LT(rel_diff(g.psi, gj.psi), 1e-15);
+  EXPECT_TRUE(near_rel_lt("phi", g.phi, gj.phi, 1e-15));
+  EXPECT_TRUE(near_rel_lt("psi", g.psi, gj.psi, 1e-15));
   const SensitivityMap h = derivatives_h(x), hj = jet_derivatives([](const Jet2*a, Jet2*b) { map_h(a, b); }, x);
-  EXPECT_LT(rel_diff(h.phi, hj.phi), 1e-15);
-  EXPECT_LT(rel_diff(h.psi, hj.psi), 1e-15);
+  EXPECT_TRUE(near_rel_lt("phi", h.phi, hj.phi, 1e-15));
+  EXPECT_TRUE(near_rel_lt("psi", h.psi, hj.psi, 1e-15));
 }
 
 TEST(Compose, Eq5MatchesDerivativesOfTheComposite) {
@@ -219,8 +209,8 @@ TEST(Compose, Eq5MatchesDerivativesOfTheComposite) {
         },
         x.data());
     EXPECT_EQ(composed.order, 2);
-    EXPECT_LT(rel_diff(composed.phi, direct.phi), 1e-14);
-    EXPECT_LT(rel_diff(composed.psi, direct.psi), 1e-14);
+    EXPECT_TRUE(near_rel_lt("phi", composed.phi, direct.phi, 1e-14));
+    EXPECT_TRUE(near_rel_lt("psi", composed.psi, direct.psi, 1e-14));
 
     // And a sanity check of the composite Hessian by central differences of the composite map.
     const double d = 1e-4;
@@ -303,9 +293,9 @@ TEST(Compose, IsAssociative) {
       const SensitivityMap a = random_map(6, order, rng), b = random_map(6, order, rng), c = random_map(6, order, rng);
       const SensitivityMap left = sens::compose(sens::compose(c, b), a);
       const SensitivityMap right = sens::compose(c, sens::compose(b, a));
-      EXPECT_LT(rel_diff(left.phi, right.phi), 1e-14);
+      EXPECT_TRUE(near_rel_lt("phi", left.phi, right.phi, 1e-14));
       if (order == 2) {
-        EXPECT_LT(rel_diff(left.psi, right.psi), 1e-14);
+        EXPECT_TRUE(near_rel_lt("psi", left.psi, right.psi, 1e-14));
       }
     }
 }
@@ -339,9 +329,9 @@ TEST(Compose, TreeEqualsSequential) {
         EXPECT_EQ(t.phi, maps[0].phi);
       }
       // Rounding grows with the number of compositions: about 1e-16 per level for phi.
-      EXPECT_LT(rel_diff(t.phi, s.phi), 1e-13) << "order " << order << ", m = " << m;
+      EXPECT_TRUE(near_rel_lt("phi", t.phi, s.phi, 1e-13)) << "order " << order << ", m = " << m;
       if (order == 2) {
-        EXPECT_LT(rel_diff(t.psi, s.psi), 1e-13) << "m = " << m;
+        EXPECT_TRUE(near_rel_lt("psi", t.psi, s.psi, 1e-13)) << "m = " << m;
       }
     }
 }
@@ -353,7 +343,7 @@ TEST(Compose, SequentialProductIsTimeOrdered) {
   const SensitivityMap p = sens::sequential_product({a, b}), q = sens::compose(b, a);
   EXPECT_EQ(p.phi, q.phi);
   EXPECT_EQ(p.psi, q.psi);
-  EXPECT_GT(rel_diff(sens::compose(a, b).phi, q.phi), 1e-3);
+  EXPECT_GT(max_rel_diff(sens::compose(a, b).phi, q.phi), 1e-3);
 }
 
 TEST(Compose, RejectsMismatchedMaps) {

@@ -13,7 +13,11 @@
 #include <utility>
 #include <vector>
 
+#include "sens_test/compare.hpp"
+
 namespace {
+
+using sens_test::max_abs_diff;  // NaN if either state is not finite
 
 using sens::IntegrationStats;
 using sens::IntegrationStatus;
@@ -73,18 +77,6 @@ void kepler_state(double e, double t, double* s) {
 
 double kepler_energy(const double* x) {
   return 0.5 * (x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) - 1.0 / std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-}
-
-double max_abs_diff(const double* a, const double* b, int n) {
-  double m = 0.0;
-  for (int i = 0; i < n; ++i) m = std::max(m, std::fabs(a[i] - b[i]));
-  return m;
-}
-
-double max_abs(const double* a, int n) {
-  double m = 0.0;
-  for (int i = 0; i < n; ++i) m = std::max(m, std::fabs(a[i]));
-  return m;
 }
 
 // An inclined, eccentric bound orbit (no zero component), period about 10.
@@ -226,7 +218,7 @@ TEST(Rk87, ConvergenceOrderKeplerArc) {
   kepler_state(e, t0 + len, ref.data());
   double err[3];
   const int N[3] = {8, 16, 32};
-  for (int i = 0; i < 3; ++i) err[i] = max_abs_diff(solve_uniform(f, 6, t0, len, N[i], x0).data(), ref.data(), 6);
+  for (int i = 0; i < 3; ++i) err[i] = max_abs_diff(solve_uniform(f, 6, t0, len, N[i], x0), ref);
   EXPECT_GT(err[2], 1e-15);
   EXPECT_GT(err[0] / err[1], 200.0);
   EXPECT_LT(err[0] / err[1], 320.0);
@@ -243,8 +235,8 @@ TEST(Rk87, LinearProblemConvergesAtLeastAtOrder8) {
     d[1] = -x[0];
   };
   const double ref[2] = {std::cos(4.0), -std::sin(4.0)};
-  const double e1 = max_abs_diff(solve_uniform(f, 2, 0.0, 4.0, 8, {1.0, 0.0}).data(), ref, 2);
-  const double e2 = max_abs_diff(solve_uniform(f, 2, 0.0, 4.0, 16, {1.0, 0.0}).data(), ref, 2);
+  const double e1 = max_abs_diff(solve_uniform(f, 2, 0.0, 4.0, 8, {1.0, 0.0}), ref);
+  const double e2 = max_abs_diff(solve_uniform(f, 2, 0.0, 4.0, 16, {1.0, 0.0}), ref);
   EXPECT_GT(e2, 1e-14);
   EXPECT_GT(e1 / e2, 200.0);
   EXPECT_LT(e1 / e2, 560.0);
@@ -275,7 +267,7 @@ TEST(Rk87, EmbeddedEstimateScalesAsH8) {
   double xr[6];
   kepler_state(0.5, h[1], xr);
   ASSERT_TRUE(sens::rk87_step(f, 6, 0.0, h[1], x0, x1, 6, opt, &est[1], ws));
-  EXPECT_LT(max_abs_diff(x1, xr, 6), 0.5 * est[1]);
+  EXPECT_LT(max_abs_diff(x1, xr), 0.5 * est[1]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -296,7 +288,7 @@ TEST(Rk87, AdaptiveKeplerTenRevolutions) {
     // Measured on the development machine: |dE/E| 6e-14, 1.5e-14, 3.6e-14 and position errors
     // 2.8e-12, 1.8e-12, 3.1e-10 for e = 0, 0.5, 0.9.
     EXPECT_LT(std::fabs((kepler_energy(x) - e0) / e0), 2e-13) << "e = " << e;
-    EXPECT_LT(max_abs_diff(x, ref, 6), e < 0.8 ? 2e-11 : 3e-9) << "e = " << e;
+    EXPECT_LT(max_abs_diff(x, ref), e < 0.8 ? 2e-11 : 3e-9) << "e = " << e;
     // rhs evaluations: f(t0), the starting-step probe, 12 stages per attempt, f at each accepted
     // point except tf.
     EXPECT_EQ(st.rhs_evaluations, 2 + 12 * (st.steps + st.rejected_steps) + (st.steps - 1));
@@ -316,7 +308,7 @@ TEST(Rk87, BackwardIntegrationReturnsToStart) {
   EXPECT_EQ(bw.t_end, 0.0);
   EXPECT_LT(bw.last_step, 0.0);
   for (double hj : rec.h) EXPECT_LT(hj, 0.0);
-  EXPECT_LT(max_abs_diff(x, kInclined, 6) / max_abs(kInclined, 6), 1e-11);
+  EXPECT_TRUE(sens_test::near_rel_lt("x", x, kInclined, 1e-11));
 }
 
 TEST(Rk87, ZeroLengthIntervalIsNoOp) {
@@ -511,7 +503,7 @@ TEST(Rk87, PureRelativeToleranceWithExactZeroComponents) {
   const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 0.0, 2.0 * pi, x, opt, ws);
   ASSERT_EQ(st.status, IntegrationStatus::success);
   kepler_state(0.3, 2.0 * pi, ref);
-  EXPECT_LT(max_abs_diff(x, ref, 6), 1e-10);
+  EXPECT_LT(max_abs_diff(x, ref), 1e-10);
   EXPECT_EQ(x[2], 0.0);
 }
 
