@@ -15,6 +15,7 @@
 #include <set>
 
 #include "engine_test_support.hpp"
+#include "sens_test/reference_orbit.hpp"
 
 namespace {
 
@@ -22,7 +23,11 @@ using namespace sens;
 using namespace sens::test;
 using nlohmann::json;
 
-const std::string seed_elements = "a=8300,e=0.49,i=35,raan=20,argp=9,nu=0";
+// The reference orbit (sens_test/reference_orbit.hpp) as `--elements`: "a=8300,e=0.49,i=35,...".
+const std::string seed_elements =
+    fmt::format("a={},e={},i={},raan={},argp={},nu={}", sens_test::seed_orbit.a, sens_test::seed_orbit.e,
+                sens_test::seed_orbit.i_deg, sens_test::seed_orbit.raan_deg, sens_test::seed_orbit.argp_deg,
+                sens_test::seed_orbit.nu_deg);
 const std::string leo_state = "7000,0,0,0,7.5,1";
 
 json parse_json(const std::string& text) {
@@ -122,10 +127,8 @@ TEST(Cli, PropagateJsonHasTheDocumentedKeysAndBitExactDoubles) {
   const Registry reg({plugin_dir});
   const auto d = reg.load_model("two_body");
   const auto b = reg.load_backend("variational");
-  const double deg = std::numbers::pi / 180.0;  // as the CLI converts degrees
-  const auto x0 = elements_to_cartesian({8300.0, 0.49, 35.0 * deg, 20.0 * deg, 9.0 * deg, 0.0 * deg}, 398600.4418);
   Problem p;
-  p.x0.assign(x0.begin(), x0.end());
+  p.x0 = sens_test::seed_state();  // degrees times pi / 180, as the CLI converts them
   p.tf = 7000.0;
   p.order = 2;
   const Result res = sens::propagate(*d, *b, p);

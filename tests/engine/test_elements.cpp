@@ -8,13 +8,14 @@
 #include <sens/elements.hpp>
 
 #include "engine_test_support.hpp"
+#include "sens_test/reference_orbit.hpp"
 
 namespace {
 
 using namespace sens;
 using namespace sens::test;
 
-constexpr double mu_earth = 398600.4418;
+constexpr double mu_earth = sens_test::kMu;
 constexpr double deg = std::numbers::pi / 180.0;
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
@@ -62,9 +63,10 @@ TEST(Elements, CircularPolarByHand) {
 }
 
 TEST(Elements, SeedOrbitPeriapsis) {
-  // The seed's Table 1 orbit at periapsis (nu = 0).
-  const double a = 8300.0, e = 0.49;
-  const auto x = elements_to_cartesian(elements_deg(a, e, 35, 20, 9, 0), mu_earth);
+  // The seed's Table 1 orbit at periapsis (nu = 0), sens_test/reference_orbit.hpp.
+  const auto& seed = sens_test::seed_orbit;
+  const double a = seed.a, e = seed.e;
+  const auto x = elements_to_cartesian(sens_test::seed_elements(), mu_earth);
   const double rp = a * (1.0 - e);
   EXPECT_NEAR(norm3(x.data()), rp, 1e-12 * rp);
   const double vp = std::sqrt(mu_earth * (2.0 / rp - 1.0 / a));  // vis-viva
@@ -72,11 +74,11 @@ TEST(Elements, SeedOrbitPeriapsis) {
   // At periapsis r and v are orthogonal.
   EXPECT_NEAR(x[0] * x[3] + x[1] * x[4] + x[2] * x[5], 0.0, 1e-10 * rp * vp);
   // Height above the equator: r_z = rp sin(argp) sin(i).
-  EXPECT_NEAR(x[2], rp * std::sin(9 * deg) * std::sin(35 * deg), 1e-12 * rp);
+  EXPECT_NEAR(x[2], rp * std::sin(seed.argp_deg * deg) * std::sin(seed.i_deg * deg), 1e-12 * rp);
   // The angular momentum's direction: h_z / |h| = cos(i), and the node at raan.
   const double h[3] = {x[1] * x[5] - x[2] * x[4], x[2] * x[3] - x[0] * x[5], x[0] * x[4] - x[1] * x[3]};
-  EXPECT_NEAR(h[2] / norm3(h), std::cos(35 * deg), 1e-14);
-  EXPECT_NEAR(std::atan2(h[0], -h[1]), 20 * deg, 1e-14);
+  EXPECT_NEAR(h[2] / norm3(h), std::cos(seed.i_deg * deg), 1e-14);
+  EXPECT_NEAR(std::atan2(h[0], -h[1]), seed.raan_deg * deg, 1e-14);
   EXPECT_NEAR(norm3(h), std::sqrt(mu_earth * a * (1 - e * e)), 1e-12 * norm3(h));
 }
 
@@ -114,7 +116,7 @@ TEST_P(ElementsRoundTrip, ElementsToCartesianAndBack) {
 
 INSTANTIATE_TEST_SUITE_P(
     Orbits, ElementsRoundTrip,
-    ::testing::Values(Case{"seed_elliptic_inclined", elements_deg(8300, 0.49, 35, 20, 9, 0), 1e-12},
+    ::testing::Values(Case{"seed_elliptic_inclined", sens_test::seed_elements(), 1e-12},
                       Case{"elliptic_inclined_apoapsis_side", elements_deg(26600, 0.74, 63.4, 300, 270, 200), 1e-12},
                       Case{"hyperbolic", elements_deg(-20000, 1.5, 60, 130, 250, 30), 1e-12},
                       Case{"hyperbolic_inbound", elements_deg(-12000, 2.5, 100, 10, 45, -100), 1e-12},
