@@ -23,7 +23,11 @@
 #include <span>
 #include <vector>
 
+#include "sens_test/compare.hpp"
+
 namespace {
+
+using sens_test::nan_max;  // std::max(worst, NaN) would keep `worst`
 
 using Vec = std::vector<double>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
@@ -243,12 +247,12 @@ TEST(TwoBodyJ2, ConservesEnergyAndPolarAngularMomentumOverTenOrbits) {
   for (int k = 0; k < 10; ++k) {  // sampled once per orbit
     x = integrate(d, x, t, t + period, 1e-13);
     t += period;
-    max_de = std::max(max_de, std::abs(j2_energy(x) - e0) / std::abs(e0));
-    max_dh = std::max(max_dh, std::abs(x[0] * x[4] - x[1] * x[3] - hz0) / std::abs(hz0));
+    max_de = nan_max(max_de, std::abs(j2_energy(x) - e0) / std::abs(e0));
+    max_dh = nan_max(max_dh, std::abs(x[0] * x[4] - x[1] * x[3] - hz0) / std::abs(hz0));
     // The total angular momentum is NOT conserved (J2 precesses the orbit plane): its x, y
     // components change; only the polar component is an integral.
     const double hx = x[1] * x[5] - x[2] * x[4];
-    max_dinc = std::max(max_dinc, std::abs(hx));
+    max_dinc = nan_max(max_dinc, std::abs(hx));
   }
   // Measured with g++ 12 / x86-64: 2.3e-13 and 1.2e-13.
   EXPECT_LT(max_de, 1e-12) << "relative energy drift";

@@ -14,10 +14,13 @@
 #include <vector>
 
 #include "ocp_test_models.hpp"
+#include "sens_test/compare.hpp"
 
 using namespace sens::ocp;
 
 namespace {
+
+using sens_test::nan_max;  // std::max(worst, NaN) would keep `worst`
 
 // A random point around the cold start: every variable moved by up to 5 % of its typical size.
 std::vector<double> random_point(const Transcription& tr, unsigned seed) {
@@ -60,7 +63,8 @@ std::vector<double> dense_assembled(const Transcription& tr, const std::vector<d
 }
 
 // max over rows of max_k |A_rk - B_rk| / max(max_k |B_rk| * typical_k, tiny), entries weighted
-// by the variables' typical magnitudes so that a row mixing ft and rad is judged fairly.
+// by the variables' typical magnitudes so that a row mixing ft and rad is judged fairly; NaN if any
+// entry is NaN (sens_test::nan_max).
 double worst_row_error(const Transcription& tr, const std::vector<double>& z, const std::vector<double>& a,
                        const std::vector<double>& b) {
   const int nv = tr.num_variables(), rows = 1 + tr.num_constraints();
@@ -70,13 +74,13 @@ double worst_row_error(const Transcription& tr, const std::vector<double>& z, co
     double mag = 0.0, err = 0.0;
     for (int k = 0; k < nv; ++k) {
       const std::size_t e = static_cast<std::size_t>(r) * nv + k;
-      mag = std::max(mag, std::fabs(b[e]) / sc.variables[k]);
-      err = std::max(err, std::fabs(a[e] - b[e]) / sc.variables[k]);
+      mag = nan_max(mag, std::fabs(b[e]) / sc.variables[k]);
+      err = nan_max(err, std::fabs(a[e] - b[e]) / sc.variables[k]);
     }
     if (mag > 0.0)
-      worst = std::max(worst, err / mag);
+      worst = nan_max(worst, err / mag);
     else
-      worst = std::max(worst, err);
+      worst = nan_max(worst, err);
   }
   return worst;
 }
@@ -186,8 +190,8 @@ TEST_P(OcpDerivatives, ExactHessianMatchesDifferencesOfTheJacobian) {
     for (int k = 0; k < nv; ++k) {
       const std::size_t e = static_cast<std::size_t>(r) * nv + k;
       const double w = 1.0 / (sc.variables[r] * sc.variables[k]);
-      mag = std::max(mag, std::fabs(exact[e]) * w);
-      err = std::max(err, std::fabs(exact[e] - fd[e]) * w);
+      mag = nan_max(mag, std::fabs(exact[e]) * w);
+      err = nan_max(err, std::fabs(exact[e] - fd[e]) * w);
     }
   EXPECT_GT(mag, 0.0);
   EXPECT_LT(err / mag, 1e-6) << c.name;

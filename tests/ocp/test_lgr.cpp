@@ -12,9 +12,13 @@
 #include <sens/ocp/lgr.hpp>
 #include <vector>
 
+#include "sens_test/compare.hpp"
+
 using sens::ocp::flipped_radau;
 
 namespace {
+
+using sens_test::nan_max;  // std::max(worst, NaN) would keep `worst`
 
 // Chebyshev polynomials by their three-term recurrences in long double (accurate near x = +-1,
 // unlike cos(k acos x)): T_{j+1} = 2x T_j - T_{j-1}, U_{j+1} = 2x U_j - U_{j-1}, T_k' = k U_{k-1}.
@@ -110,7 +114,7 @@ TEST(FlippedRadau, DifferentiationMatrixExactToDegreeN) {
           d += s.D(i, j) * v[j];
           scale += std::fabs(s.D(i, j) * v[j]);
         }
-        worst = std::max(worst, std::fabs(d - cheb_d(k, s.tau[i])) / (eps * std::max(scale, 1.0)));
+        worst = nan_max(worst, std::fabs(d - cheb_d(k, s.tau[i])) / (eps * std::max(scale, 1.0)));
       }
     }
     EXPECT_LT(worst, 64.0) << "n = " << n;

@@ -18,10 +18,13 @@
 #include <vector>
 
 #include "ocp_test_models.hpp"
+#include "sens_test/compare.hpp"
 
 using namespace sens::ocp;
 
 namespace {
+
+using sens_test::nan_max;  // std::max(worst, NaN) would keep `worst`
 
 constexpr double kThrust = 0.01, kMu = 1.0, kTf = 20.0;
 
@@ -166,8 +169,8 @@ TEST(OrbitRaising, WarmStartMultipliersAreWeightNormalised) {
   for (int i = 1; i <= 60; ++i)
     for (int s = 0; s < 4; ++s) {
       const double start = -it.lambda[tr.row_f(i, s)] / tr.radau().weights[i - 1];
-      worst = std::max(worst, std::fabs(start - fine.costates[i * 4 + s]));
-      scale = std::max(scale, std::fabs(fine.costates[i * 4 + s]));
+      worst = nan_max(worst, std::fabs(start - fine.costates[i * 4 + s]));
+      scale = nan_max(scale, std::fabs(fine.costates[i * 4 + s]));
     }
   EXPECT_LT(worst, 1e-3 * scale);
   // Same node count: the multipliers come back unchanged.
@@ -239,7 +242,7 @@ TEST(Shuttle, MaximumCrossRangeWithHeatingLimitMatchesBetts) {
   std::vector<double> y(problem.dynamics->output_dim());
   for (int i = 1; i <= sol.nodes; ++i) {
     problem.dynamics->outputs(sol.t[i], &sol.states[6 * i], &sol.controls[2 * i], y.data());
-    qmax = std::max(qmax, y[0]);
+    qmax = nan_max(qmax, y[0]);
   }
   EXPECT_LT(qmax, 70.0 + 1e-6);
   EXPECT_GT(qmax, 69.0);  // and active
