@@ -1,19 +1,19 @@
-// Tests of sens::HyperDual: every rule is exercised through a function of three variables and
-// its gradient and full Hessian (all j <= k) are checked against the analytic first and second
-// derivatives (to 1e-14, relative to the size of the terms) and against 5-point central
-// differences: the gradient of the plain-double function, the Hessian of the hyper-dual gradient
-// (to 1e-8). The value part is checked bit for bit against the double computation.
+// Tests of what is particular to sens::HyperDual: the packed Hessian storage, construction, the
+// numbered pow edge cases (first and second derivative), isfinite, a long chain (gradient against
+// Dual, Hessian against central differences of it), Rosenbrock and a width-6 Hessian, the Eigen
+// glue. The rules it shares with Dual and HyperPair (every operation and elementary function,
+// gradient and full Hessian against the analytic ones and central differences) are
+// test_scalar_rules.cpp's.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <array>
 #include <cmath>
-#include <initializer_list>
 #include <limits>
 #include <numbers>
 #include <type_traits>
 #include <utility>
 
+#include "scalar_test_support.hpp"
 #include "sens/scalar/eigen_support.hpp"
 #include "sens/scalar/hyper_dual.hpp"
 #include "sens/scalar/scalar_traits.hpp"
@@ -21,116 +21,8 @@
 namespace {
 
 using namespace sens;
+using namespace sens_test::scalar;
 using H3 = HyperDual<3>;
-
-constexpr double kExact = 1e-14;
-constexpr double kFd = 1e-8;
-
-::testing::AssertionResult Close(const char* a_expr, const char* e_expr, const char*, double a, double e, double tol) {
-  if (std::abs(a - e) <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << a_expr << " = " << a << " differs from " << e_expr << " = " << e << " by "
-                                       << std::abs(a - e) << " > " << tol;
-}
-#define EXPECT_REL(a, e, rel) EXPECT_PRED_FORMAT3(Close, a, e, (rel)*std::abs(e) + ((e) == 0.0 ? (rel) : 0.0))
-#define EXPECT_FD(a, e) EXPECT_PRED_FORMAT3(Close, a, e, kFd* std::max(1.0, std::abs(e)))
-
-using Vec3 = std::array<double, 3>;
-
-// 5-point central difference of f(x, y, z) in coordinate j.
-template <class F>
-double fd5(F f, const Vec3& p, int j) {
-  const double h = 1e-3 * std::max(1.0, std::abs(p[j]));
-  auto at = [&](double s) {
-    Vec3 q = p;
-    q[j] += s;
-    return f(q[0], q[1], q[2]);
-  };
-  return (-at(2 * h) + 8 * at(h) - 8 * at(-h) + at(-2 * h)) / (12 * h);
-}
-
-// Expected gradient and Hessian of a test function, with the size of the terms each entry sums
-// (the scale of its rounding error).
-struct Expected {
-  double g[3], gmag[3];
-  double H[3][3], Hmag[3][3];
-};
-
-// Evaluates comp on H3 at p and checks value, gradient and Hessian against e and against central
-// differences (gradient: of the double function; Hessian: of the hyper-dual gradient).
-template <class Comp>
-void check_against(Comp comp, const Vec3& p, const Expected& e) {
-  const H3 r = comp(H3::variable(p[0], 0), H3::variable(p[1], 1), H3::variable(p[2], 2));
-  EXPECT_EQ(r.v, comp(p[0], p[1], p[2]));
-  for (int j = 0; j < 3; ++j) {
-    EXPECT_PRED_FORMAT3(Close, r.g[j], e.g[j], kExact * e.gmag[j]);
-    EXPECT_FD(r.g[j], fd5(comp, p, j));
-    for (int k = j; k < 3; ++k) {
-      SCOPED_TRACE(::testing::Message() << "H(" << j << ", " << k << ")");
-      EXPECT_PRED_FORMAT3(Close, r.hess(j, k), e.H[j][k], kExact * e.Hmag[j][k]);
-      EXPECT_EQ(r.hess(k, j), r.hess(j, k));
-      auto grad_j = [&](double x, double y, double z) {
-        return comp(H3::variable(x, 0), H3::variable(y, 1), H3::variable(z, 2)).g[j];
-      };
-      EXPECT_FD(r.hess(j, k), fd5(grad_j, p, k));
-    }
-  }
-}
-
-// A unary rule through F(x, y, z) = f(u), u = x y + z, at points where u takes each value in us:
-//   g = f' (y, x, 1),
-//   H = f'' (y, x, 1)(y, x, 1)^T + f' [xy entry 1].
-template <class F, class DF, class D2F>
-void check_unary(F f, DF df, D2F d2f, std::initializer_list<double> us) {
-  for (double u0 : us) {
-    SCOPED_TRACE(::testing::Message() << "u = " << u0);
-    const double y = 0.75, z = 0.125, x = (u0 - z) / y;
-    const double u = x * y + z;
-    const double d1 = df(u), d2 = d2f(u);
-    const double ug[3] = {y, x, 1.0};
-    Expected e{};
-    for (int j = 0; j < 3; ++j) {
-      e.g[j] = d1 * ug[j];
-      e.gmag[j] = std::abs(e.g[j]);
-      for (int k = 0; k < 3; ++k) {
-        const double uh = (j + k == 1) ? 1.0 : 0.0;  // d2u/dx dy = 1
-        e.H[j][k] = d2 * ug[j] * ug[k] + d1 * uh;
-        e.Hmag[j][k] = std::abs(d2 * ug[j] * ug[k]) + std::abs(d1 * uh);
-      }
-    }
-    check_against([&](auto X, auto Y, auto Z) { return f(X * Y + Z); }, {x, y, z}, e);
-  }
-}
-
-struct Partials {
-  double fa, fb, faa, fab, fbb;
-};
-
-// A binary rule through F(x, y, z) = f(a, b), a = x + z, b = y z, at points where (a, b) takes each
-// value in ab. With a' = (1, 0, 1), b' = (0, z, y) and b'' = [yz entry 1]:
-//   g = fa a' + fb b',  H = faa a'a'^T + fab (a'b'^T + b'a'^T) + fbb b'b'^T + fb b''.
-template <class F, class P>
-void check_binary(F f, P partials, std::initializer_list<std::pair<double, double>> ab) {
-  for (auto [a0, b0] : ab) {
-    SCOPED_TRACE(::testing::Message() << "a = " << a0 << ", b = " << b0);
-    const double z = 0.625, x = a0 - z, y = b0 / z;
-    const double a = x + z, b = y * z;
-    const Partials q = partials(a, b);
-    const double ag[3] = {1.0, 0.0, 1.0}, bg[3] = {0.0, z, y};
-    Expected e{};
-    for (int j = 0; j < 3; ++j) {
-      e.g[j] = q.fa * ag[j] + q.fb * bg[j];
-      e.gmag[j] = std::abs(q.fa * ag[j]) + std::abs(q.fb * bg[j]);
-      for (int k = 0; k < 3; ++k) {
-        const double bh = (j + k == 3 && j != k) ? 1.0 : 0.0;  // d2b/dy dz = 1
-        const double t[4] = {q.faa * ag[j] * ag[k], q.fab * (ag[j] * bg[k] + ag[k] * bg[j]), q.fbb * bg[j] * bg[k],
-                             q.fb * bh};
-        e.H[j][k] = t[0] + t[1] + t[2] + t[3];
-        e.Hmag[j][k] = std::abs(t[0]) + std::abs(t[1]) + std::abs(t[2]) + std::abs(t[3]);
-      }
-    }
-    check_against([&](auto X, auto Y, auto Z) { return f(X + Z, Y * Z); }, {x, y, z}, e);
-  }
-}
 
 // ---- construction and storage -------------------------------------------------------------
 
@@ -193,256 +85,7 @@ TEST(HyperDual, Constexpr) {
   EXPECT_EQ(r.v, 18.0);
 }
 
-// ---- arithmetic ---------------------------------------------------------------------------
-
-TEST(HyperDual, UnaryPlusMinus) {
-  check_unary([](auto u) { return +u; }, [](double) { return 1.0; }, [](double) { return 0.0; }, {-1.5, 0.5});
-  check_unary([](auto u) { return -u; }, [](double) { return -1.0; }, [](double) { return 0.0; }, {-1.5, 0.5});
-}
-
-TEST(HyperDual, Add) {
-  check_binary([](auto a, auto b) { return a + b; },
-               [](double, double) {
-                 return Partials{1, 1, 0, 0, 0};
-               },
-               {{0.5, 1.5}, {-2.0, 3.0}});
-}
-
-TEST(HyperDual, Subtract) {
-  check_binary([](auto a, auto b) { return a - b; },
-               [](double, double) {
-                 return Partials{1, -1, 0, 0, 0};
-               },
-               {{0.5, 1.5}, {-2.0, 3.0}});
-}
-
-TEST(HyperDual, Multiply) {
-  check_binary([](auto a, auto b) { return a * b; },
-               [](double a, double b) {
-                 return Partials{b, a, 0, 1, 0};
-               },
-               {{0.5, 1.5}, {-2.0, 3.0}});
-}
-
-TEST(HyperDual, Divide) {
-  check_binary([](auto a, auto b) { return a / b; },
-               [](double a, double b) {
-                 return Partials{1 / b, -a / (b * b), 0, -1 / (b * b), 2 * a / (b * b * b)};
-               },
-               {{0.5, 1.5}, {-2.0, 3.0}, {1.0, -0.7}});
-}
-
-TEST(HyperDual, MixedWithDouble) {
-  auto one = [](double) { return 1.0; };
-  auto zero = [](double) { return 0.0; };
-  check_unary([](auto u) { return u + 2.5; }, one, zero, {-1.5, 0.5});
-  check_unary([](auto u) { return 2.5 + u; }, one, zero, {-1.5, 0.5});
-  check_unary([](auto u) { return u - 2.5; }, one, zero, {-1.5, 0.5});
-  check_unary([](auto u) { return 2.5 - u; }, [](double) { return -1.0; }, zero, {-1.5, 0.5});
-  check_unary([](auto u) { return u * 2.5; }, [](double) { return 2.5; }, zero, {-1.5, 0.5});
-  check_unary([](auto u) { return 2.5 * u; }, [](double) { return 2.5; }, zero, {-1.5, 0.5});
-  check_unary([](auto u) { return u / 2.5; }, [](double) { return 0.4; }, zero, {-1.5, 0.5});
-  check_unary([](auto u) { return 2.5 / u; }, [](double u) { return -2.5 / (u * u); },
-              [](double u) { return 5.0 / (u * u * u); }, {-1.5, 0.5});
-}
-
-TEST(HyperDual, CompoundAssignment) {
-  const H3 a = H3::variable(1.5, 0) * H3::variable(-0.5, 1);
-  const H3 b = H3::variable(2.0, 2) * H3::variable(0.25, 0);
-  auto same = [](const H3& p, const H3& q) {
-    EXPECT_EQ(p.v, q.v);
-    for (int j = 0; j < 3; ++j) EXPECT_EQ(p.g[j], q.g[j]);
-    for (int i = 0; i < H3::hess_size; ++i) EXPECT_EQ(p.h[i], q.h[i]);
-  };
-  H3 r = a;
-  r += b;
-  same(r, a + b);
-  r = a;
-  r -= b;
-  same(r, a - b);
-  r = a;
-  r *= b;
-  same(r, a * b);
-  r = a;
-  r /= b;
-  same(r, a / b);
-  r = a;
-  r += 3.0;
-  same(r, a + 3.0);
-  r = a;
-  r -= 3.0;
-  same(r, a - 3.0);
-  r = a;
-  r *= 3.0;
-  same(r, a * 3.0);
-  r = a;
-  r /= 3.0;
-  same(r, a / 3.0);
-}
-
-TEST(HyperDual, Comparisons) {
-  H3 a = H3::variable(1.0, 0);
-  H3 b(2.0);
-  b.h[3] = -7.0;
-  EXPECT_TRUE(a < b);
-  EXPECT_TRUE(b > a);
-  EXPECT_TRUE(a <= b);
-  EXPECT_TRUE(b >= a);
-  EXPECT_TRUE(a == H3(1.0));
-  EXPECT_TRUE(a != b);
-  EXPECT_TRUE(a < 1.5);
-  EXPECT_TRUE(a > 0.5);
-  EXPECT_TRUE(a <= 1.0);
-  EXPECT_TRUE(a >= 1.0);
-  EXPECT_TRUE(a == 1.0);
-  EXPECT_TRUE(a != 2.0);
-  EXPECT_TRUE(0.5 < a);
-  EXPECT_TRUE(1.5 > a);
-  EXPECT_TRUE(1.0 <= a);
-  EXPECT_TRUE(1.0 >= a);
-  EXPECT_TRUE(1.0 == a);
-  EXPECT_TRUE(2.0 != a);
-  EXPECT_FALSE(b < a);
-  EXPECT_FALSE(a > 1.0);
-}
-
-// ---- elementary functions -----------------------------------------------------------------
-
-TEST(HyperDual, Sqrt) {
-  check_unary([](auto u) { return sqrt(u); }, [](double u) { return 0.5 / std::sqrt(u); },
-              [](double u) { return -0.25 / (u * std::sqrt(u)); }, {0.3, 1.0, 2.5, 40.0});
-}
-
-TEST(HyperDual, Cbrt) {
-  check_unary([](auto u) { return cbrt(u); }, [](double u) { return std::pow(std::cbrt(u), -2.0) / 3.0; },
-              [](double u) { return -2.0 / 9.0 * std::pow(std::cbrt(u), -5.0); }, {-2.0, 0.3, 1.0, 8.5});
-}
-
-TEST(HyperDual, Exp) {
-  auto e = [](double u) { return std::exp(u); };
-  check_unary([](auto u) { return exp(u); }, e, e, {-1.5, 0.0, 0.7, 2.0});
-}
-
-TEST(HyperDual, Log) {
-  check_unary([](auto u) { return log(u); }, [](double u) { return 1.0 / u; }, [](double u) { return -1.0 / (u * u); },
-              {0.3, 1.0, 2.5, 10.0});
-}
-
-TEST(HyperDual, Sin) {
-  check_unary([](auto u) { return sin(u); }, [](double u) { return std::cos(u); },
-              [](double u) { return -std::sin(u); }, {-2.0, 0.2, 0.7, 3.0});
-}
-
-TEST(HyperDual, Cos) {
-  check_unary([](auto u) { return cos(u); }, [](double u) { return -std::sin(u); },
-              [](double u) { return -std::cos(u); }, {-2.0, 0.4, 0.7, 3.0});
-}
-
-TEST(HyperDual, Tan) {
-  check_unary([](auto u) { return tan(u); }, [](double u) { return 1.0 / (std::cos(u) * std::cos(u)); },
-              [](double u) { return 2.0 * std::sin(u) / std::pow(std::cos(u), 3.0); }, {-1.0, 0.2, 0.7, 1.2});
-}
-
-TEST(HyperDual, Asin) {
-  check_unary([](auto u) { return asin(u); }, [](double u) { return 1.0 / std::sqrt((1.0 - u) * (1.0 + u)); },
-              [](double u) { return u / std::pow((1.0 - u) * (1.0 + u), 1.5); }, {-0.8, 0.1, 0.3, 0.7});
-}
-
-TEST(HyperDual, Acos) {
-  check_unary([](auto u) { return acos(u); }, [](double u) { return -1.0 / std::sqrt((1.0 - u) * (1.0 + u)); },
-              [](double u) { return -u / std::pow((1.0 - u) * (1.0 + u), 1.5); }, {-0.8, 0.1, 0.3, 0.7});
-}
-
-TEST(HyperDual, Atan) {
-  check_unary([](auto u) { return atan(u); }, [](double u) { return 1.0 / (1.0 + u * u); },
-              [](double u) { return -2.0 * u / ((1.0 + u * u) * (1.0 + u * u)); }, {-3.0, 0.1, 0.3, 1.7});
-}
-
-Partials atan2_partials(double a, double b) {
-  const double r2 = a * a + b * b;
-  return Partials{b / r2, -a / r2, -2 * a * b / (r2 * r2), (a * a - b * b) / (r2 * r2), 2 * a * b / (r2 * r2)};
-}
-
-TEST(HyperDual, Atan2) {
-  // All four quadrants (a is the y argument, b the x argument).
-  check_binary([](auto a, auto b) { return atan2(a, b); }, atan2_partials,
-               {{1.0, 2.0}, {1.0, -2.0}, {-1.0, -2.0}, {-1.0, 2.0}, {0.5, 0.1}});
-}
-
-TEST(HyperDual, Atan2MixedWithDouble) {
-  for (double x : {2.0, -2.0}) {
-    check_unary([x](auto u) { return atan2(u, x); }, [x](double u) { return atan2_partials(u, x).fa; },
-                [x](double u) { return atan2_partials(u, x).faa; }, {-1.0, 1.0});
-  }
-  for (double y : {1.0, -1.0}) {
-    check_unary([y](auto u) { return atan2(y, u); }, [y](double u) { return atan2_partials(y, u).fb; },
-                [y](double u) { return atan2_partials(y, u).fbb; }, {-2.0, 2.0});
-  }
-}
-
-TEST(HyperDual, Sinh) {
-  check_unary([](auto u) { return sinh(u); }, [](double u) { return std::cosh(u); },
-              [](double u) { return std::sinh(u); }, {-1.5, 0.2, 0.7, 2.0});
-}
-
-TEST(HyperDual, Cosh) {
-  check_unary([](auto u) { return cosh(u); }, [](double u) { return std::sinh(u); },
-              [](double u) { return std::cosh(u); }, {-1.5, 0.3, 0.7, 2.0});
-}
-
-TEST(HyperDual, Tanh) {
-  check_unary([](auto u) { return tanh(u); }, [](double u) { return 1.0 / (std::cosh(u) * std::cosh(u)); },
-              [](double u) { return -2.0 * std::sinh(u) / std::pow(std::cosh(u), 3.0); }, {-1.2, 0.1, 0.3, 0.9});
-}
-
-TEST(HyperDual, Abs) {
-  auto sign = [](double u) { return u < 0 ? -1.0 : 1.0; };
-  auto zero = [](double) { return 0.0; };
-  check_unary([](auto u) { return abs(u); }, sign, zero, {-1.5, -0.2, 0.7});
-  check_unary([](auto u) { return fabs(u); }, sign, zero, {-1.5, 0.7});
-}
-
-Partials hypot_partials(double a, double b) {
-  const double r = std::sqrt(a * a + b * b), r3 = r * r * r;
-  return Partials{a / r, b / r, b * b / r3, -a * b / r3, a * a / r3};
-}
-
-TEST(HyperDual, Hypot) {
-  check_binary([](auto a, auto b) { return hypot(a, b); }, hypot_partials, {{3.0, 4.0}, {-1.0, 0.5}, {0.2, -2.0}});
-}
-
-TEST(HyperDual, HypotMixedWithDouble) {
-  check_unary([](auto u) { return hypot(u, 1.5); }, [](double u) { return hypot_partials(u, 1.5).fa; },
-              [](double u) { return hypot_partials(u, 1.5).faa; }, {-2.0, 0.5, 3.0});
-  check_unary([](auto u) { return hypot(1.5, u); }, [](double u) { return hypot_partials(1.5, u).fb; },
-              [](double u) { return hypot_partials(1.5, u).fbb; }, {-2.0, 0.5, 3.0});
-}
-
-TEST(HyperDual, PowHyperDualDouble) {
-  check_unary([](auto u) { return pow(u, 2.5); }, [](double u) { return 2.5 * std::pow(u, 1.5); },
-              [](double u) { return 3.75 * std::sqrt(u); }, {0.3, 1.0, 2.2});
-  check_unary([](auto u) { return pow(u, -0.5); }, [](double u) { return -0.5 / (u * std::sqrt(u)); },
-              [](double u) { return 0.75 / (u * u * std::sqrt(u)); }, {0.3, 2.2});
-  check_unary([](auto u) { return pow(u, 3.0); }, [](double u) { return 3.0 * u * u; },
-              [](double u) { return 6.0 * u; }, {-1.5, 0.4, 1.2});
-}
-
-TEST(HyperDual, PowDoubleHyperDual) {
-  for (double b : {1.7, 0.3}) {
-    const double l = std::log(b);
-    check_unary([b](auto u) { return pow(b, u); }, [b, l](double u) { return std::pow(b, u) * l; },
-                [b, l](double u) { return std::pow(b, u) * l * l; }, {-1.5, 0.3, 2.0});
-  }
-}
-
-TEST(HyperDual, PowHyperDualHyperDual) {
-  check_binary([](auto a, auto b) { return pow(a, b); },
-               [](double a, double b) {
-                 const double f = std::pow(a, b), l = std::log(a);
-                 return Partials{b * f / a, f * l, b * (b - 1) * f / (a * a), f / a * (1 + b * l), f * l * l};
-               },
-               {{0.7, 1.5}, {2.0, -0.5}, {1.3, 2.0}});
-}
+// ---- elementary functions (the rules themselves: test_scalar_rules.cpp) ------------------
 
 // The numbered cases of hyper_dual.hpp, first and second derivative.
 TEST(HyperDual, PowEdgeCases) {
@@ -507,18 +150,7 @@ TEST(HyperDual, IsFinite) {
 }
 
 TEST(HyperDual, ValueBitIdentical) {
-  auto chain = [](auto x, auto y, auto z) {
-    auto a = sqrt(x * y + z) / (exp(sin(x)) - atan2(y, z));
-    auto b = pow(x, 2.5) * hypot(y, z) - cbrt(tanh(z) + 2.0);
-    auto c = log(cosh(a) + 1.5) * atan(b) + asin(z / 4.0) - acos(y / 5.0);
-    auto d = tan(c / 7.0) + sinh(a * 0.1) + pow(1.3, y) + pow(abs(b) + 0.5, z) / (3.0 - x);
-    auto e = 2.0 * d - 1.0 / (1.0 + a * a) + hypot(b, 0.3) + atan2(0.2, x);
-    e += a;
-    e *= 1.0 + b * b;
-    e /= 3.0 + x;
-    e -= cos(y);
-    return e;
-  };
+  const auto chain = value_chain;
   for (const Vec3& p : {Vec3{0.7, 1.9, 1.1}, Vec3{1.3, -0.4, 2.2}}) {
     const H3 r = chain(H3::variable(p[0], 0), H3::variable(p[1], 1), H3::variable(p[2], 2));
     EXPECT_EQ(r.v, chain(p[0], p[1], p[2]));
