@@ -57,6 +57,13 @@ void expect_vector_bits(const json& j, const std::vector<double>& v, const std::
     expect_bits_equal(j[i].get<double>(), v[i], fmt::format("{}[{}]", where, i));
 }
 
+// `sens propagate --model two_body --backend variational` followed by `args`.
+std::vector<std::string> propagate_two_body(std::vector<std::string> args) {
+  std::vector<std::string> a = {"propagate", "--model", "two_body", "--backend", "variational"};
+  for (auto& e : args) a.push_back(std::move(e));
+  return a;
+}
+
 // ---- list ---------------------------------------------------------------------------------------
 
 TEST(Cli, ListText) {
@@ -104,9 +111,9 @@ TEST(Cli, ListJson) {
 
 TEST(Cli, PropagateJsonHasTheDocumentedKeysAndBitExactDoubles) {
   TempDir dir;
-  const CliRun r = run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--elements", seed_elements,
-                            "--tof", "7000", "--order", "2", "--json", "out.json"},
-                           dir.path());
+  const CliRun r =
+      run_cli(propagate_two_body({"--elements", seed_elements, "--tof", "7000", "--order", "2", "--json", "out.json"}),
+              dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_NE(r.out.find("model two_body  backend variational  order 2"), std::string::npos) << r.out;
@@ -149,9 +156,8 @@ TEST(Cli, PropagateJsonHasTheDocumentedKeysAndBitExactDoubles) {
   EXPECT_GT(res.steps, 0);
 
   // A second run to standard output gives the same object (the timing aside).
-  const CliRun r2 = run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--elements",
-                             seed_elements, "--tof", "7000", "--order", "2", "--json", "-"},
-                            dir.path());
+  const CliRun r2 = run_cli(
+      propagate_two_body({"--elements", seed_elements, "--tof", "7000", "--order", "2", "--json", "-"}), dir.path());
   ASSERT_EQ(r2.exit_code, 0) << r2.err;
   json j2 = parse_json(r2.out);  // stdout is the JSON alone
   json j1 = j;
@@ -164,9 +170,8 @@ TEST(Cli, PropagateEchoesTheStateBitExactly) {
   TempDir dir;
   const std::vector<double> x0 = {7000.123456789012, 0.1, 1.0 / 3.0, -1e-300, 7.5 + 1e-15, std::numbers::pi / 1000.0};
   const std::string state = fmt::format("{}", fmt::join(x0, ","));
-  const CliRun r = run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--state", state, "--tof",
-                            "100", "--t0", "50.25", "--json", "-"},
-                           dir.path());
+  const CliRun r =
+      run_cli(propagate_two_body({"--state", state, "--tof", "100", "--t0", "50.25", "--json", "-"}), dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = parse_json(r.out);
   expect_vector_bits(j["x0"], x0, "x0");
@@ -179,9 +184,8 @@ TEST(Cli, PropagateEchoesTheStateBitExactly) {
 
 TEST(Cli, PropagateOrderZeroHasNoStm) {
   TempDir dir;
-  const CliRun r = run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state,
-                            "--tof", "600", "--order", "0", "--json", "-"},
-                           dir.path());
+  const CliRun r =
+      run_cli(propagate_two_body({"--state", leo_state, "--tof", "600", "--order", "0", "--json", "-"}), dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = parse_json(r.out);
   EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "backend", "order", "t0", "tf", "x0", "xf", "steps",
@@ -192,9 +196,8 @@ TEST(Cli, PropagateOrderZeroHasNoStm) {
 
 TEST(Cli, PropagateZeroAndNegativeTimeOfFlight) {
   TempDir dir;
-  const CliRun z = run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state,
-                            "--tof", "0", "--order", "2", "--json", "-"},
-                           dir.path());
+  const CliRun z =
+      run_cli(propagate_two_body({"--state", leo_state, "--tof", "0", "--order", "2", "--json", "-"}), dir.path());
   ASSERT_EQ(z.exit_code, 0) << z.err;
   const json jz = parse_json(z.out);
   EXPECT_EQ(jz["xf"], jz["x0"]);
@@ -202,17 +205,15 @@ TEST(Cli, PropagateZeroAndNegativeTimeOfFlight) {
     for (int k = 0; k < 6; ++k) EXPECT_EQ(jz["stm"][i][k].get<double>(), i == k ? 1.0 : 0.0);
   EXPECT_EQ(jz["steps"], 0);
 
-  const CliRun back = run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state,
-                               "--tof", "-1500", "--order", "0", "--json", "-"},
-                              dir.path());
+  const CliRun back =
+      run_cli(propagate_two_body({"--state", leo_state, "--tof", "-1500", "--order", "0", "--json", "-"}), dir.path());
   ASSERT_EQ(back.exit_code, 0) << back.err;
   const json jb = parse_json(back.out);
   EXPECT_EQ(jb["tf"].get<double>(), -1500.0);
   const auto xb = jb["xf"].get<std::vector<double>>();
-  const CliRun fwd =
-      run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--state",
-               fmt::format("{}", fmt::join(xb, ",")), "--t0", "-1500", "--tof", "1500", "--order", "0", "--json", "-"},
-              dir.path());
+  const CliRun fwd = run_cli(propagate_two_body({"--state", fmt::format("{}", fmt::join(xb, ",")), "--t0", "-1500",
+                                                 "--tof", "1500", "--order", "0", "--json", "-"}),
+                             dir.path());
   ASSERT_EQ(fwd.exit_code, 0) << fwd.err;
   const auto xf = parse_json(fwd.out)["xf"].get<std::vector<double>>();
   const std::vector<double> x0 = {7000, 0, 0, 0, 7.5, 1};
@@ -221,9 +222,7 @@ TEST(Cli, PropagateZeroAndNegativeTimeOfFlight) {
 
 TEST(Cli, PropagateTextSummary) {
   TempDir dir;
-  const CliRun r =
-      run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state, "--tof", "600"},
-              dir.path());
+  const CliRun r = run_cli(propagate_two_body({"--state", leo_state, "--tof", "600"}), dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(r.out.rfind("model two_body  backend variational  order 1\n", 0), 0u) << r.out;
@@ -329,8 +328,7 @@ struct BadInput {
 void PrintTo(const BadInput& c, std::ostream* os) { *os << c.label; }
 
 std::vector<std::string> propagate_with(std::vector<std::string> extra, bool add_state = true) {
-  std::vector<std::string> a = {"propagate", "--model", "two_body", "--backend", "variational",
-                                "--tof",     "600",     "--json",   "out.json"};
+  std::vector<std::string> a = propagate_two_body({"--tof", "600", "--json", "out.json"});
   if (add_state) {
     a.push_back("--state");
     a.push_back(leo_state);
@@ -340,8 +338,7 @@ std::vector<std::string> propagate_with(std::vector<std::string> extra, bool add
 }
 
 std::vector<std::string> propagate_elements(const std::string& elements, std::vector<std::string> extra = {}) {
-  std::vector<std::string> a = {"propagate", "--model", "two_body", "--backend",  "variational", "--tof",
-                                "600",       "--json",  "out.json", "--elements", elements};
+  std::vector<std::string> a = propagate_two_body({"--tof", "600", "--json", "out.json", "--elements", elements});
   for (auto& e : extra) a.push_back(std::move(e));
   return a;
 }
@@ -350,8 +347,7 @@ std::vector<BadInput> bad_inputs() {
   const std::string bad = bad_plugin_dir.string();
   const std::string two_body_so = model_plugin("two_body").string();
   auto with_state = [](const std::string& state) {
-    return std::vector<std::string>{"propagate", "--model", "two_body", "--backend", "variational", "--state",
-                                    state,       "--tof",   "600",      "--json",    "out.json"};
+    return propagate_two_body({"--state", state, "--tof", "600", "--json", "out.json"});
   };
   return {
       {"unknown_model",
@@ -367,8 +363,7 @@ std::vector<BadInput> bad_inputs() {
         "--json", "out.json"},
        {"unknown backend 'nope'; available: ", "variational"}},
       {"state_too_short",
-       {"propagate", "--model", "two_body", "--backend", "variational", "--state", "7000,0,0,0,7.5", "--tof", "600",
-        "--json", "out.json"},
+       propagate_two_body({"--state", "7000,0,0,0,7.5", "--tof", "600", "--json", "out.json"}),
        {"model 'two_body' has a state of 6 components, but 5 were given"}},
       {"malformed_number", with_state("7000,0,0,0,1.2.3,0"), {"--state component 4: '1.2.3' is not a number"}},
       {"nan_in_state",
@@ -444,8 +439,7 @@ std::vector<BadInput> bad_inputs() {
        propagate_with({"--option", "rhs=sideways"}),
        {"backend 'variational': option rhs must be one of directional|explicit, but 'sideways' was given"}},
       {"integration_failure",
-       {"propagate", "--model", "two_body", "--backend", "variational", "--state", "7000,0,0,0,0,0", "--tof", "3000",
-        "--json", "out.json"},
+       propagate_two_body({"--state", "7000,0,0,0,0,0", "--tof", "3000", "--json", "out.json"}),
        {"variational: ", " at t = "}},
       {"validate_zero_tolerance",
        {"validate", "--model", "two_body", "--backends", "variational", "--state", leo_state, "--tof", "600",
@@ -457,24 +451,19 @@ std::vector<BadInput> bad_inputs() {
        {"--backends: empty backend name in 'variational,,dual'"}},
       // Errors found by the argument parser itself.
       {"malformed_tof",
-       {"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state, "--tof", "abc", "--json",
-        "out.json"},
+       propagate_two_body({"--state", leo_state, "--tof", "abc", "--json", "out.json"}),
        {"--tof", "abc"}},
       {"order_out_of_range", propagate_with({"--order", "3"}), {"--order", "3"}},
       {"validate_order_zero",
        {"validate", "--model", "two_body", "--backends", "variational", "--state", leo_state, "--tof", "600", "--order",
         "0", "--json", "out.json"},
        {"--order", "0"}},
-      {"missing_tof",
-       {"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state, "--json", "out.json"},
-       {"--tof"}},
+      {"missing_tof", propagate_two_body({"--state", leo_state, "--json", "out.json"}), {"--tof"}},
       {"nan_tof",
-       {"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state, "--tof", "nan", "--json",
-        "out.json"},
+       propagate_two_body({"--state", leo_state, "--tof", "nan", "--json", "out.json"}),
        {"--tof: expected a finite time of flight, but nan was given"}},
       {"inf_tof",
-       {"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state, "--tof", "1e999",
-        "--json", "out.json"},
+       propagate_two_body({"--state", leo_state, "--tof", "1e999", "--json", "out.json"}),
        {"--tof: expected a finite time of flight, but inf was given"}},
   };
 }
@@ -516,9 +505,8 @@ TEST(Cli, TextFileNamedLikeAPlugin) {
 
 TEST(Cli, UnwritableOutputPath) {
   TempDir dir;
-  const CliRun r = run_cli({"propagate", "--model", "two_body", "--backend", "variational", "--state", leo_state,
-                            "--tof", "600", "--json", "/nonexistent/out.json"},
-                           dir.path());
+  const CliRun r = run_cli(
+      propagate_two_body({"--state", leo_state, "--tof", "600", "--json", "/nonexistent/out.json"}), dir.path());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.err, "sens: error: cannot write '/nonexistent/out.json': the folder does not exist or is not writable\n");
 }
