@@ -15,6 +15,7 @@
 #include <string>
 
 #include "engine_test_support.hpp"
+#include "sens_test/test_model.hpp"
 
 namespace {
 
@@ -25,12 +26,9 @@ constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
 constexpr double inf_v = std::numeric_limits<double>::infinity();
 
 // y' = y^2, y(0) = 1: y = 1 / (1 - t) blows up at t = 1.
-struct Blowup {
+struct Blowup : sens_test::GenericModel<1> {
   static constexpr const char* name = "blowup";
   static constexpr const char* description = "y' = y^2";
-  static constexpr int state_dim = 1, control_dim = 0, param_count = 0;
-  static constexpr ParamSpec params[1] = {{"unused", 0.0, "", ""}};
-  static constexpr StateLayout layout = StateLayout::generic;
   template <class T>
   static void rhs(double /*t*/, const T* x, const T* /*u*/, const double* /*p*/, T* dxdt) {
     dxdt[0] = x[0] * x[0];
@@ -38,12 +36,9 @@ struct Blowup {
 };
 
 // y' = 1 for t < 0.5 and NaN after: the right-hand side cannot be evaluated beyond t = 0.5.
-struct NanAfterHalf {
+struct NanAfterHalf : sens_test::GenericModel<1> {
   static constexpr const char* name = "nan_after_half";
   static constexpr const char* description = "y' = 1, NaN for t > 0.5";
-  static constexpr int state_dim = 1, control_dim = 0, param_count = 0;
-  static constexpr ParamSpec params[1] = {{"unused", 0.0, "", ""}};
-  static constexpr StateLayout layout = StateLayout::generic;
   template <class T>
   static void rhs(double t, const T* x, const T* /*u*/, const double* /*p*/, T* dxdt) {
     dxdt[0] = x[0] * 0.0 + (t > 0.5 ? std::numeric_limits<double>::quiet_NaN() : 1.0);
@@ -51,12 +46,9 @@ struct NanAfterHalf {
 };
 
 // y' = NaN everywhere.
-struct NanEverywhere {
+struct NanEverywhere : sens_test::GenericModel<2> {
   static constexpr const char* name = "nan_everywhere";
   static constexpr const char* description = "y' = NaN";
-  static constexpr int state_dim = 2, control_dim = 0, param_count = 0;
-  static constexpr ParamSpec params[1] = {{"unused", 0.0, "", ""}};
-  static constexpr StateLayout layout = StateLayout::generic;
   template <class T>
   static void rhs(double /*t*/, const T* x, const T* /*u*/, const double* /*p*/, T* dxdt) {
     dxdt[0] = x[1];
