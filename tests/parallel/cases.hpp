@@ -8,6 +8,8 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <sens/backends/dual.hpp>
+#include <sens/backends/hyperdual.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/cr3bp.hpp>
@@ -89,6 +91,15 @@ inline sens::Problem problem_for(const Case& c, int order, double tol = 1e-13) {
   p.integrator.rtol = tol;
   p.integrator.atol = tol;
   return p;
+}
+
+// The exact forward-mode backend of an order, the reference of the per-step algorithm: dual (order
+// 1), hyper-dual (order 2).
+inline const sens::SensitivityBackend& forward_mode_backend(int order) {
+  static const sens::backends::DualBackend dual;
+  static const sens::backends::HyperDualBackend hyperdual;
+  if (order == 1) return dual;
+  return hyperdual;
 }
 
 // `a` is `ref` to within `tol` (max |a - b| / max |b|, sens_test/compare.hpp), with the same number

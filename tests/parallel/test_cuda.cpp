@@ -91,14 +91,11 @@ TEST(CudaNoDevice, PropagateSaysThatNoDeviceIsPresent) {
 TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
   SENS_REQUIRE_DEVICE();
   sens::backends::CudaBackend cuda;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
   sens::backends::VariationalBackend var;
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
       auto p = problem_for(c, order);
-      const auto ref =
-          sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+      const auto ref = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
       const auto rv = sens::propagate(*c.dynamics, var, p);
       p.options = {{"nsub", "32"}, {"block", "64"}};
       const auto rc = sens::propagate(*c.dynamics, cuda, p);
@@ -112,13 +109,10 @@ TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
 TEST(Cuda, SubTrajectoryBoundaries) {
   SENS_REQUIRE_DEVICE();
   sens::backends::CudaBackend cuda;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order);
-    const auto ref =
-        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto ref = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
     const long s = ref.steps;
     for (const long nsub : {16L, 48L, (s / 16) * 16, (s / 16 + 1) * 16, 1L << 20}) {
       for (const std::string block : {"32", "256"}) {
@@ -143,8 +137,7 @@ TEST(Cuda, SubTrajectoryBoundaries) {
     p.tf = 1.0;  // a single step
     p.integrator.initial_step = 1.0;
     p.options = {};
-    const auto one =
-        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto one = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
     ASSERT_EQ(one.steps, 1);
     expect_same(sens::propagate(*c.dynamics, cuda, p), one, 1e-14, "single step");
   }
@@ -153,14 +146,11 @@ TEST(Cuda, SubTrajectoryBoundaries) {
 TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
   SENS_REQUIRE_DEVICE();
   sens::backends::CudaBackend cuda;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
     p.tf = 100 * seed_period();
-    const auto ref =
-        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto ref = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
     const auto rc = sens::propagate(*c.dynamics, cuda, p);
     const double dm = max_rel_diff(rc.stm, ref.stm), dt = order == 2 ? max_rel_diff(rc.stt, ref.stt) : 0.0;
     p.options = {{"reduce", "tree"}};

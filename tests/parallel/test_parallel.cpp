@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <random>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/hyperdual.hpp>
@@ -21,6 +22,7 @@
 #include <type_traits>
 
 #include "cases.hpp"
+#include "sens_test/test_model.hpp"
 
 namespace {
 
@@ -30,33 +32,29 @@ sens::Result run(const sens::SensitivityBackend& b, const Case& c, const sens::P
   return sens::propagate(*c.dynamics, b, p);
 }
 
-TEST(Parallel, AgreesWithVariationalAndDualOnEveryModelOrder1) {
+// `parallel` with `options` against `variational` and the forward-mode backend of the order (dual,
+// hyper-dual) on every model, to `tol`; its state is the state-only run's, bit for bit.
+void expect_agreement_on_every_model(int order, const std::map<std::string, std::string>& options, double tol) {
   sens::backends::ParallelBackend par;
   sens::backends::VariationalBackend var;
-  sens::backends::DualBackend dual;
+  const std::string forward = order == 1 ? " vs dual" : " vs hyperdual";
   for (const auto& c : all_cases()) {
-    auto p = problem_for(c, 1);
-    const auto rv = run(var, c, p), rd = run(dual, c, p);
-    p.options = {{"nsub", "37"}, {"threads", "3"}};
+    auto p = problem_for(c, order);
+    const auto rv = run(var, c, p), rf = run(forward_mode_backend(order), c, p);
+    p.options = options;
     const auto rp = run(par, c, p);
-    expect_same(rp, rv, 1e-12, c.name + " vs variational");
-    expect_same(rp, rd, 1e-12, c.name + " vs dual");
-    EXPECT_EQ(rp.xf, rd.xf) << c.name << ": the state must be the state-only run's, bit for bit";
+    expect_same(rp, rv, tol, c.name + " vs variational");
+    expect_same(rp, rf, tol, c.name + forward);
+    EXPECT_EQ(rp.xf, rf.xf) << c.name << ": the state must be the state-only run's, bit for bit";
   }
 }
 
+TEST(Parallel, AgreesWithVariationalAndDualOnEveryModelOrder1) {
+  expect_agreement_on_every_model(1, {{"nsub", "37"}, {"threads", "3"}}, 1e-12);
+}
+
 TEST(Parallel, AgreesWithVariationalAndHyperdualOnEveryModelOrder2) {
-  sens::backends::ParallelBackend par;
-  sens::backends::VariationalBackend var;
-  sens::backends::HyperDualBackend hyp;
-  for (const auto& c : all_cases()) {
-    auto p = problem_for(c, 2);
-    const auto rv = run(var, c, p), rh = run(hyp, c, p);
-    p.options = {{"nsub", "23"}, {"threads", "4"}};
-    const auto rp = run(par, c, p);
-    expect_same(rp, rv, 1e-11, c.name + " vs variational");
-    expect_same(rp, rh, 1e-11, c.name + " vs hyperdual");
-  }
+  expect_agreement_on_every_model(2, {{"nsub", "23"}, {"threads", "4"}}, 1e-11);
 }
 
 TEST(Parallel, SubTrajectoryBoundaries) {
@@ -90,13 +88,11 @@ TEST(Parallel, SubTrajectoryBoundaries) {
 
 TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
   sens::backends::ParallelBackend par;
-  sens::backends::DualBackend dual;
-  sens::backends::HyperDualBackend hyp;
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
     p.tf = 100 * seed_period();
-    const auto ref = run(order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, c, p);
+    const auto ref = run(forward_mode_backend(order), c, p);
     p.options = {{"threads", "3"}};
     const auto rp = run(par, c, p);  // reduce=chunked, chunk 16
     p.options = {{"threads", "3"}, {"reduce", "sequential"}};
@@ -194,12 +190,9 @@ TEST(Parallel, BackwardsAndFromANonzeroStartTime) {
 // A harmonic oscillator whose right-hand side throws past t = 5: on the derivative scalars only
 // (the workers' re-taken steps fail) or on double too (the integration itself fails).
 template <bool InDouble>
-struct ThrowsPastFive {
+struct ThrowsPastFive : GenericModel<2> {
   static constexpr const char* name = "throws_past_five";
   static constexpr const char* description = "x'' = -x, throws for t > 5";
-  static constexpr int state_dim = 2, control_dim = 0, param_count = 0;
-  static constexpr sens::ParamSpec params[1] = {{"unused", 0.0, "", ""}};
-  static constexpr sens::StateLayout layout = sens::StateLayout::generic;
   template <class T>
   static void rhs(double t, const T* x, const T* /*u*/, const double* /*p*/, T* dxdt) {
     if ((InDouble || !std::is_same_v<T, double>)&&t > 5.0) throw std::runtime_error("rhs refuses t > 5");
