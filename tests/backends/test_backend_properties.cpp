@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -43,61 +44,50 @@ struct OrderCase {
   int points = 4;  // h_max, h_max / 2, ...
 };
 
-class FiniteDifferenceOrder : public ::testing::TestWithParam<OrderCase> {};
+// (gtest would print the struct's bytes, padding included.)
+void PrintTo(const OrderCase& oc, std::ostream* os) {
+  *os << "CD" << oc.stencil << ", h_max " << oc.h_max << ", " << oc.points << " points";
+}
 
-// On the frozen mesh, for a short propagation (a tenth of the seed orbit), the STM error of CDp
-// against `dual` (the exact derivative of the same discrete map) falls as h^(p-1) in the
-// truncation regime: the fitted log-log slope over four halvings of h is p - 1 = 2, 4, 6
-// (measured 2.00, 3.99, 5.99).
-TEST_P(FiniteDifferenceOrder, StmErrorFallsAsHToTheStencilOrder) {
-  const OrderCase oc = GetParam();
+// The log-log slope of CDp's error against the exact derivative of the same discrete map, on the
+// frozen mesh, for a short propagation (a tenth of the seed orbit), over oc.points halvings of h:
+// order 1 the STM against `dual`, order 2 the STT against `hyperdual`. It must be p - 1.
+void expect_convergence_order(const OrderCase& oc, int order) {
   const ModelCase mc = model_case("two_body");
   const double tf = 0.1 * seed_period();
-  const sens::Result exact = run(mc, "dual", {}, 1, false, tf);
+  const sens::Result exact = run(mc, order == 1 ? "dual" : "hyperdual", {}, order, false, tf);
   std::vector<double> hs, errs;
   for (int s = 0; s < oc.points; ++s) {
     const double h = oc.h_max / std::pow(2.0, s);
-    const sens::Result r =
-        run(mc, "finite-difference", {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 1, false, tf);
+    const sens::Result r = run(mc, "finite-difference",
+                               {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, order, false, tf);
     hs.push_back(h);
-    errs.push_back(max_rel_diff(r.stm, exact.stm));
+    errs.push_back(order == 1 ? max_rel_diff(r.stm, exact.stm) : max_rel_diff(r.stt, exact.stt));
   }
   const double slope = loglog_slope(hs, errs);
-  std::printf("[fd-order] CD%d:", oc.stencil);
+  std::printf("[fd-order] %sCD%d:", order == 1 ? "" : "STT ", oc.stencil);
   for (std::size_t i = 0; i < hs.size(); ++i) std::printf("  h %.3g err %.2e", hs[i], errs[i]);
   std::printf("  -> slope %.2f (expected %d)\n", slope, oc.stencil - 1);
   EXPECT_NEAR(slope, oc.stencil - 1, 0.3);
 }
+
+class FiniteDifferenceOrder : public ::testing::TestWithParam<OrderCase> {};
+
+// The STM error falls as h^(p-1) in the truncation regime: the fitted slope over four halvings of
+// h is p - 1 = 2, 4, 6 (measured 2.00, 3.99, 5.99).
+TEST_P(FiniteDifferenceOrder, StmErrorFallsAsHToTheStencilOrder) { expect_convergence_order(GetParam(), 1); }
 
 INSTANTIATE_TEST_SUITE_P(Stencils, FiniteDifferenceOrder,
                          ::testing::Values(OrderCase{3, 1e-3}, OrderCase{5, 1e-2}, OrderCase{7, 4e-2}),
                          [](const auto& tp) { return "CD" + std::to_string(tp.param.stencil); });
 
-// The same for the STT against `hyperdual` (second derivatives: pure and mixed central stencils,
-// error O(h^(p-1)) as well), over steps where truncation dominates rounding (eps / h^2). Measured
-// on this machine: CD3 1.98e-05 at h = 4e-3, slope 2.00; CD5 2.00e-06 at 2e-2, slope ~4.0 above
-// h = 5e-3 (rounding floor ~1e-9 below); CD7 1.19e-05 at 6.4e-2, slope 6.0 down to 1.6e-2.
+// The same for the STT (second derivatives: pure and mixed central stencils, error O(h^(p-1)) as
+// well), over steps where truncation dominates rounding (eps / h^2). Measured on this machine: CD3
+// 1.98e-05 at h = 4e-3, slope 2.00; CD5 2.00e-06 at 2e-2, slope ~4.0 above h = 5e-3 (rounding
+// floor ~1e-9 below); CD7 1.19e-05 at 6.4e-2, slope 6.0 down to 1.6e-2.
 class FiniteDifferenceSttOrder : public ::testing::TestWithParam<OrderCase> {};
 
-TEST_P(FiniteDifferenceSttOrder, SttErrorFallsAsHToTheStencilOrder) {
-  const OrderCase oc = GetParam();
-  const ModelCase mc = model_case("two_body");
-  const double tf = 0.1 * seed_period();
-  const sens::Result exact = run(mc, "hyperdual", {}, 2, false, tf);
-  std::vector<double> hs, errs;
-  for (int s = 0; s < oc.points; ++s) {
-    const double h = oc.h_max / std::pow(2.0, s);
-    const sens::Result r =
-        run(mc, "finite-difference", {{"stencil", std::to_string(oc.stencil)}, {"step", fmt_step(h)}}, 2, false, tf);
-    hs.push_back(h);
-    errs.push_back(max_rel_diff(r.stt, exact.stt));
-  }
-  const double slope = loglog_slope(hs, errs);
-  std::printf("[fd-order] STT CD%d:", oc.stencil);
-  for (std::size_t i = 0; i < hs.size(); ++i) std::printf("  h %.3g err %.2e", hs[i], errs[i]);
-  std::printf("  -> slope %.2f (expected %d)\n", slope, oc.stencil - 1);
-  EXPECT_NEAR(slope, oc.stencil - 1, 0.3);
-}
+TEST_P(FiniteDifferenceSttOrder, SttErrorFallsAsHToTheStencilOrder) { expect_convergence_order(GetParam(), 2); }
 
 INSTANTIATE_TEST_SUITE_P(Stencils, FiniteDifferenceSttOrder,
                          ::testing::Values(OrderCase{3, 4e-3}, OrderCase{5, 4e-2}, OrderCase{7, 6.4e-2, 3}),

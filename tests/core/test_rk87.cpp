@@ -82,6 +82,14 @@ double kepler_energy(const double* x) {
 // An inclined, eccentric bound orbit (no zero component), period about 10.
 const double kInclined[6] = {1.0, 0.1, 0.05, -0.05, 1.1, 0.2};
 
+// The start of most driver tests: the two-body rhs, the inclined orbit's state, a workspace.
+struct InclinedStart {
+  TwoBody f;
+  double x[6];
+  Rk87Workspace<double> ws;
+  InclinedStart() { std::copy(kInclined, kInclined + 6, x); }
+};
+
 // Fixed uniform mesh of N steps on [t0, t0 + len].
 template <class Rhs>
 std::vector<double> solve_uniform(Rhs& f, int n, double t0, double len, int N, std::vector<double> x) {
@@ -296,10 +304,8 @@ TEST(Rk87, AdaptiveKeplerTenRevolutions) {
 }
 
 TEST(Rk87, BackwardIntegrationReturnsToStart) {
-  TwoBody f;
-  double x[6];
-  std::copy(kInclined, kInclined + 6, x);
-  Rk87Workspace<double> ws;
+  InclinedStart start;
+  auto& [f, x, ws] = start;
   const IntegrationStats fw = sens::rk87_integrate(f, 6, 6, 0.0, 30.0, x, IntegratorOptions{}, ws);
   ASSERT_EQ(fw.status, IntegrationStatus::success);
   MeshRecorder rec;
@@ -312,10 +318,8 @@ TEST(Rk87, BackwardIntegrationReturnsToStart) {
 }
 
 TEST(Rk87, ZeroLengthIntervalIsNoOp) {
-  TwoBody f;
-  double x[6];
-  std::copy(kInclined, kInclined + 6, x);
-  Rk87Workspace<double> ws;
+  InclinedStart start;
+  auto& [f, x, ws] = start;
   int calls = 0;
   const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 1.5, 1.5, x, IntegratorOptions{}, ws,
                                                    [&](double, double, const double*, const double*) { ++calls; });
@@ -421,10 +425,8 @@ TEST(Rk87, DualRunTakesSameStepsAndGivesTheStm) {
 }
 
 TEST(Rk87, ObserverSeesContiguousMesh) {
-  TwoBody f;
-  double x[6];
-  std::copy(kInclined, kInclined + 6, x);
-  Rk87Workspace<double> ws;
+  InclinedStart start;
+  auto& [f, x, ws] = start;
   const double t0 = 0.25, tf = 17.0;
   std::vector<double> t, h;
   std::vector<double> prev_end(6);
@@ -455,10 +457,8 @@ TEST(Rk87, ObserverSeesContiguousMesh) {
 }
 
 TEST(Rk87, ReplayOnMeshIsBitForBit) {
-  TwoBody f;
-  double x[6];
-  std::copy(kInclined, kInclined + 6, x);
-  Rk87Workspace<double> ws;
+  InclinedStart start;
+  auto& [f, x, ws] = start;
   MeshRecorder rec;
   IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-12;
@@ -475,10 +475,8 @@ TEST(Rk87, ReplayOnMeshIsBitForBit) {
 }
 
 TEST(Rk87, StepControlHonoursMaxStepAndInitialStep) {
-  TwoBody f;
-  double x[6];
-  std::copy(kInclined, kInclined + 6, x);
-  Rk87Workspace<double> ws;
+  InclinedStart start;
+  auto& [f, x, ws] = start;
   IntegratorOptions opt;
   opt.max_step = 0.01;
   opt.initial_step = 0.001;
@@ -579,10 +577,8 @@ TEST(Rk87, MinStepReportsUnderflow) {
 }
 
 TEST(Rk87, MaxStepsReportsTooManySteps) {
-  TwoBody f;
-  double x[6];
-  std::copy(kInclined, kInclined + 6, x);
-  Rk87Workspace<double> ws;
+  InclinedStart start;
+  auto& [f, x, ws] = start;
   IntegratorOptions opt;
   opt.max_steps = 10;
   MeshRecorder rec;
