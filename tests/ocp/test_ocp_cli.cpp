@@ -89,20 +89,26 @@ TEST(OcpCli, NonConvergenceExitsNonZero) {
 }
 
 TEST(OcpCli, RefusesBadInputSayingWhatIsAccepted) {
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "rocket", "--nodes", "10"}),
-            "--problem: unknown problem 'rocket'; accepted: shuttle, orbit_raising");
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "2"}),
-            "--nodes must be >= 3, but a value of 2 was given");
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--jacobian", "cd4"}),
-            "unknown Jacobian scheme 'cd4'; accepted: dual, cd3, cd5, cd7, complex-step");
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--hessian", "bfgs"}),
-            "unknown Hessian mode 'bfgs'; accepted: exact, lbfgs");
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--heating-limit", "maybe"}),
-            "--heating-limit: 'maybe' is not accepted; accepted: on, off");
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--warm-start-multipliers", "yes"}),
-            "--warm-start-multipliers: 'yes' is not accepted; accepted: on, off");
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--ipopt", "tol"}),
-            "--ipopt 'tol': expected KEY=VALUE, e.g. print_level=5");
-  EXPECT_EQ(error_of({"ocp", "solve", "--problem", "orbit_raising", "--nodes", "10", "--ipopt", "no_such=1"}),
-            "IPOPT has no option 'no_such' (see IPOPT's options reference)");
+  struct Refused {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const Refused cases[] = {
+      {{"ocp", "solve", "--problem", "rocket", "--nodes", "10"},
+       "--problem: unknown problem 'rocket'; accepted: shuttle, orbit_raising"},
+      {{"ocp", "solve", "--problem", "shuttle", "--nodes", "2"}, "--nodes must be >= 3, but a value of 2 was given"},
+      {{"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--jacobian", "cd4"},
+       "unknown Jacobian scheme 'cd4'; accepted: dual, cd3, cd5, cd7, complex-step"},
+      {{"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--hessian", "bfgs"},
+       "unknown Hessian mode 'bfgs'; accepted: exact, lbfgs"},
+      {{"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--heating-limit", "maybe"},
+       "--heating-limit: 'maybe' is not accepted; accepted: on, off"},
+      {{"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--warm-start-multipliers", "yes"},
+       "--warm-start-multipliers: 'yes' is not accepted; accepted: on, off"},
+      {{"ocp", "solve", "--problem", "shuttle", "--nodes", "10", "--ipopt", "tol"},
+       "--ipopt 'tol': expected KEY=VALUE, e.g. print_level=5"},
+      {{"ocp", "solve", "--problem", "orbit_raising", "--nodes", "10", "--ipopt", "no_such=1"},
+       "IPOPT has no option 'no_such' (see IPOPT's options reference)"},
+  };
+  for (const Refused& c : cases) EXPECT_EQ(error_of(c.args), c.message) << c.args.back();
 }

@@ -88,6 +88,14 @@ std::array<double, 3> indirect_solution(std::array<double, 3> l0) {
   return l0;
 }
 
+// A shuttle solution at 40 nodes from the cold start against Betts' optimum (Practical Methods for
+// Optimal Control, Example 6.1): the cross range in degrees and the final time in seconds.
+void expect_matches_betts(const OcpSolution& sol, double cross_range_deg, double tf) {
+  EXPECT_NEAR(sol.objective, cross_range_deg, 0.02);
+  EXPECT_NEAR(sol.tf, tf, 5.0);
+  EXPECT_LE(sol.iterations, 60);
+}
+
 }  // namespace
 
 TEST(OrbitRaising, DirectSolutionAgreesWithAnIndirectOne) {
@@ -234,9 +242,7 @@ TEST(Shuttle, MaximumCrossRangeWithHeatingLimitMatchesBetts) {
   const auto problem = shuttle_problem(ocp_test::shuttle_dynamics(), true);
   const OcpSolution sol = solve(problem, 40);
   ASSERT_TRUE(sol.converged) << sol.status;
-  EXPECT_NEAR(sol.objective, 30.6255, 0.02);  // Betts Ex. 6.1: 30.6255 deg
-  EXPECT_NEAR(sol.tf, 2198.67, 5.0);          // and tf = 2198.67 s
-  EXPECT_LE(sol.iterations, 60);
+  expect_matches_betts(sol, 30.6255, 2198.67);
   // the heating limit is respected at the nodes (to IPOPT's constraint tolerance)
   double qmax = 0.0;
   std::vector<double> y(problem.dynamics->output_dim());
@@ -249,10 +255,7 @@ TEST(Shuttle, MaximumCrossRangeWithHeatingLimitMatchesBetts) {
 }
 
 TEST(Shuttle, MaximumCrossRangeWithoutHeatingLimitMatchesBetts) {
-  const auto problem = shuttle_problem(ocp_test::shuttle_dynamics(), false);
-  const OcpSolution sol = solve(problem, 40);
+  const OcpSolution sol = solve(shuttle_problem(ocp_test::shuttle_dynamics(), false), 40);
   ASSERT_TRUE(sol.converged) << sol.status;
-  EXPECT_NEAR(sol.objective, 34.1412, 0.02);  // Betts Ex. 6.1: 34.1412 deg
-  EXPECT_NEAR(sol.tf, 2008.59, 5.0);          // and tf = 2008.59 s
-  EXPECT_LE(sol.iterations, 60);
+  expect_matches_betts(sol, 34.1412, 2008.59);
 }
