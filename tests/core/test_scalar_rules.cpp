@@ -19,7 +19,6 @@
 #include <iterator>
 #include <limits>
 #include <numbers>
-#include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -44,6 +43,10 @@ struct Seeding {
 using Gradient = std::vector<std::pair<int, double>>;       // (variable, dF/dx_variable)
 using Hessian = std::vector<std::tuple<int, int, double>>;  // (j, k, d2F/dx_j dx_k), j <= k
 
+// The adaptor of a scalar kind S: how to seed the variables, where the derivatives are.
+template <class S>
+struct Kind;
+
 // Dual and HyperDual: one evaluation, every variable along its own direction.
 template <class S>
 struct OneEvaluationKind {
@@ -54,7 +57,8 @@ struct OneEvaluationKind {
   static Scalar sample_a() { return Scalar::variable(1.5, 0) * Scalar::variable(-0.5, 1); }
 };
 
-struct DualKind : OneEvaluationKind<Dual<3>> {
+template <>
+struct Kind<Dual<3>> : OneEvaluationKind<Dual<3>> {
   static constexpr const char* name = "Dual";
   static Gradient gradient(const Scalar& r, Seeding) { return {{0, r.d[0]}, {1, r.d[1]}, {2, r.d[2]}}; }
   static Hessian hessian(const Scalar&, Seeding) { return {}; }
@@ -70,7 +74,8 @@ struct DualKind : OneEvaluationKind<Dual<3>> {
   }
 };
 
-struct HyperDualKind : OneEvaluationKind<HyperDual<3>> {
+template <>
+struct Kind<HyperDual<3>> : OneEvaluationKind<HyperDual<3>> {
   static constexpr const char* name = "HyperDual";
   static Gradient gradient(const Scalar& r, Seeding) { return {{0, r.g[0]}, {1, r.g[1]}, {2, r.g[2]}}; }
   static Hessian hessian(const Scalar& r, Seeding) {
@@ -93,7 +98,8 @@ struct HyperDualKind : OneEvaluationKind<HyperDual<3>> {
   }
 };
 
-struct HyperPairKind {
+template <>
+struct Kind<HyperPair> {
   using Scalar = HyperPair;
   static constexpr const char* name = "HyperPair";
   static std::vector<Seeding> seedings() {
@@ -173,7 +179,7 @@ void check_against(Comp comp, const Vec3& p, const Expected& e) {
 // each value in us:
 //   g = f' (y, x, 1),
 //   H = f'' (y, x, 1)(y, x, 1)^T + f' [xy entry 1].
-template <class K, class F, class DF, class D2F>
+template <class S, class F, class DF, class D2F>
 void check_unary(F f, DF df, D2F d2f, std::initializer_list<double> us) {
   for (double u0 : us) {
     SCOPED_TRACE(::testing::Message() << "u = " << u0);
@@ -191,7 +197,7 @@ void check_unary(F f, DF df, D2F d2f, std::initializer_list<double> us) {
         e.Hmag[j][k] = std::abs(d2 * ug[j] * ug[k]) + std::abs(d1 * uh);
       }
     }
-    check_against<K>([&](auto X, auto Y, auto Z) { return f(X * Y + Z); }, {x, y, z}, e);
+    check_against<Kind<S>>([&](auto X, auto Y, auto Z) { return f(X * Y + Z); }, {x, y, z}, e);
   }
 }
 
@@ -202,7 +208,7 @@ struct Partials {
 // A binary rule f(a, b) through F(x, y, z) = f(a, b), a = x + z, b = y z, at points where (a, b)
 // takes each value in ab. With a' = (1, 0, 1), b' = (0, z, y) and b'' = [yz entry 1]:
 //   g = fa a' + fb b',  H = faa a'a'^T + fab (a'b'^T + b'a'^T) + fbb b'b'^T + fb b''.
-template <class K, class F, class P>
+template <class S, class F, class P>
 void check_binary(F f, P partials, std::initializer_list<std::pair<double, double>> ab) {
   for (auto [a0, b0] : ab) {
     SCOPED_TRACE(::testing::Message() << "a = " << a0 << ", b = " << b0);
@@ -222,7 +228,7 @@ void check_binary(F f, P partials, std::initializer_list<std::pair<double, doubl
         e.Hmag[j][k] = std::abs(t[0]) + std::abs(t[1]) + std::abs(t[2]) + std::abs(t[3]);
       }
     }
-    check_against<K>([&](auto X, auto Y, auto Z) { return f(X + Z, Y * Z); }, {x, y, z}, e);
+    check_against<Kind<S>>([&](auto X, auto Y, auto Z) { return f(X + Z, Y * Z); }, {x, y, z}, e);
   }
 }
 
@@ -236,18 +242,13 @@ Partials hypot_partials(double a, double b) {
   return Partials{a / r, b / r, b * b / r3, -a * b / r3, a * a / r3};
 }
 
-template <class K>
+template <class S>
 class ScalarRules : public ::testing::Test {};
 
-struct KindNames {
-  template <class K>
-  static std::string GetName(int) {
-    return K::name;
-  }
-};
-
-using Kinds = ::testing::Types<DualKind, HyperDualKind, HyperPairKind>;
-TYPED_TEST_SUITE(ScalarRules, Kinds, KindNames);
+// (No name generator: CTest's gtest_discover_tests names typed tests by their type,
+// "ScalarRules.Sqrt<sens::HyperPair>", only from gtest's numbered instances.)
+using Scalars = ::testing::Types<Dual<3>, HyperDual<3>, HyperPair>;
+TYPED_TEST_SUITE(ScalarRules, Scalars);
 
 // ---- arithmetic ---------------------------------------------------------------------------
 
@@ -291,18 +292,18 @@ TYPED_TEST(ScalarRules, Divide) {
 }
 
 TYPED_TEST(ScalarRules, MixedWithDouble) {
-  using K = TypeParam;
+  using K = Kind<TypeParam>;
   auto one = [](double) { return 1.0; };
   auto zero = [](double) { return 0.0; };
-  check_unary<K>([](auto u) { return u + 2.5; }, one, zero, {-1.5, 0.5});
-  check_unary<K>([](auto u) { return 2.5 + u; }, one, zero, {-1.5, 0.5});
-  check_unary<K>([](auto u) { return u - 2.5; }, one, zero, {-1.5, 0.5});
-  check_unary<K>([](auto u) { return 2.5 - u; }, [](double) { return -1.0; }, zero, {-1.5, 0.5});
-  check_unary<K>([](auto u) { return u * 2.5; }, [](double) { return 2.5; }, zero, {-1.5, 0.5});
-  check_unary<K>([](auto u) { return 2.5 * u; }, [](double) { return 2.5; }, zero, {-1.5, 0.5});
-  check_unary<K>([](auto u) { return u / 2.5; }, [](double) { return 0.4; }, zero, {-1.5, 0.5});
-  check_unary<K>([](auto u) { return 2.5 / u; }, [](double u) { return -2.5 / (u * u); },
-                 [](double u) { return 5.0 / (u * u * u); }, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return u + 2.5; }, one, zero, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return 2.5 + u; }, one, zero, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return u - 2.5; }, one, zero, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return 2.5 - u; }, [](double) { return -1.0; }, zero, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return u * 2.5; }, [](double) { return 2.5; }, zero, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return 2.5 * u; }, [](double) { return 2.5; }, zero, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return u / 2.5; }, [](double) { return 0.4; }, zero, {-1.5, 0.5});
+  check_unary<TypeParam>([](auto u) { return 2.5 / u; }, [](double u) { return -2.5 / (u * u); },
+                         [](double u) { return 5.0 / (u * u * u); }, {-1.5, 0.5});
   // Integer literals convert to double.
   const Seeding s{0, -1};
   const auto x = K::variable(3.0, 0, s);
@@ -312,7 +313,7 @@ TYPED_TEST(ScalarRules, MixedWithDouble) {
 }
 
 TYPED_TEST(ScalarRules, CompoundAssignment) {
-  using K = TypeParam;
+  using K = Kind<TypeParam>;
   using S = typename K::Scalar;
   const S a = K::sample_a(), b = K::sample_b();
   auto same = [](const S& p, const S& q) {
@@ -348,7 +349,7 @@ TYPED_TEST(ScalarRules, CompoundAssignment) {
 
 // Comparisons look at the value part only.
 TYPED_TEST(ScalarRules, Comparisons) {
-  using K = TypeParam;
+  using K = Kind<TypeParam>;
   using S = typename K::Scalar;
   const S a = K::variable(1.0, 0, Seeding{0, -1});
   const S b = K::with_stray_parts(2.0);
@@ -437,10 +438,10 @@ TYPED_TEST(ScalarRules, Atan) {
 }
 
 TYPED_TEST(ScalarRules, Atan2) {
-  using K = TypeParam;
+  using K = Kind<TypeParam>;
   // All four quadrants (a is the y argument, b the x argument), and close to the positive x axis.
-  check_binary<K>([](auto a, auto b) { return atan2(a, b); }, atan2_partials,
-                  {{1.0, 2.0}, {1.0, -2.0}, {-1.0, -2.0}, {-1.0, 2.0}, {0.3, 0.0001}, {0.5, 0.1}});
+  check_binary<TypeParam>([](auto a, auto b) { return atan2(a, b); }, atan2_partials,
+                          {{1.0, 2.0}, {1.0, -2.0}, {-1.0, -2.0}, {-1.0, 2.0}, {0.3, 0.0001}, {0.5, 0.1}});
   // The angle itself in each quadrant, with y and x the variables 0 and 1.
   const double q[4][2] = {{1.0, 2.0}, {1.0, -2.0}, {-1.0, -2.0}, {-1.0, 2.0}};
   const double t = std::atan(0.5), pi = std::numbers::pi;
@@ -482,11 +483,11 @@ TYPED_TEST(ScalarRules, Tanh) {
 }
 
 TYPED_TEST(ScalarRules, Abs) {
-  using K = TypeParam;
+  using K = Kind<TypeParam>;
   auto sign = [](double u) { return u < 0 ? -1.0 : 1.0; };
   auto zero = [](double) { return 0.0; };
-  check_unary<K>([](auto u) { return abs(u); }, sign, zero, {-1.5, -0.2, 0.7});
-  check_unary<K>([](auto u) { return fabs(u); }, sign, zero, {-1.5, 0.7});
+  check_unary<TypeParam>([](auto u) { return abs(u); }, sign, zero, {-1.5, -0.2, 0.7});
+  check_unary<TypeParam>([](auto u) { return fabs(u); }, sign, zero, {-1.5, 0.7});
   // At 0 the right derivative is taken, for +0 and -0 alike; the value is fabs of the value.
   const Seeding s{0, -1};
   const auto r = abs(-K::variable(0.0, 0, s));
@@ -508,16 +509,15 @@ TYPED_TEST(ScalarRules, HypotMixedWithDouble) {
 }
 
 TYPED_TEST(ScalarRules, PowScalarDouble) {
-  using K = TypeParam;
-  check_unary<K>([](auto u) { return pow(u, 2.5); }, [](double u) { return 2.5 * std::pow(u, 1.5); },
-                 [](double u) { return 3.75 * std::sqrt(u); }, {0.3, 1.0, 2.2});
-  check_unary<K>([](auto u) { return pow(u, -0.5); }, [](double u) { return -0.5 / (u * std::sqrt(u)); },
-                 [](double u) { return 0.75 / (u * u * std::sqrt(u)); }, {0.3, 2.2});
+  check_unary<TypeParam>([](auto u) { return pow(u, 2.5); }, [](double u) { return 2.5 * std::pow(u, 1.5); },
+                         [](double u) { return 3.75 * std::sqrt(u); }, {0.3, 1.0, 2.2});
+  check_unary<TypeParam>([](auto u) { return pow(u, -0.5); }, [](double u) { return -0.5 / (u * std::sqrt(u)); },
+                         [](double u) { return 0.75 / (u * u * std::sqrt(u)); }, {0.3, 2.2});
   // Integer exponents work for negative bases, also given as an int.
-  check_unary<K>([](auto u) { return pow(u, 3.0); }, [](double u) { return 3.0 * u * u; },
-                 [](double u) { return 6.0 * u; }, {-1.5, 0.4, 1.2});
-  check_unary<K>([](auto u) { return pow(u, 3); }, [](double u) { return 3.0 * u * u; },
-                 [](double u) { return 6.0 * u; }, {-1.5, 1.2});
+  check_unary<TypeParam>([](auto u) { return pow(u, 3.0); }, [](double u) { return 3.0 * u * u; },
+                         [](double u) { return 6.0 * u; }, {-1.5, 0.4, 1.2});
+  check_unary<TypeParam>([](auto u) { return pow(u, 3); }, [](double u) { return 3.0 * u * u; },
+                         [](double u) { return 6.0 * u; }, {-1.5, 1.2});
 }
 
 TYPED_TEST(ScalarRules, PowDoubleScalar) {
