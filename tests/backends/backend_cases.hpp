@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <ostream>
 #include <sens/backends/complex_step.hpp>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/finite_difference.hpp>
@@ -100,6 +101,9 @@ struct BackendCase {
   Options options;
   int order;
 };
+
+// The label, not the struct's bytes, in gtest's messages.
+inline void PrintTo(const BackendCase& bc, std::ostream* os) { *os << bc.label; }
 
 inline const std::vector<BackendCase>& backend_cases() {
   static const std::vector<BackendCase> cases = {
