@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <ostream>
 #include <sens/elements.hpp>
 
 #include "engine_test_support.hpp"
@@ -87,6 +88,8 @@ struct Case {
   OrbitalElements el;
   double angle_tol;  // radians, for argp and nu separately (ill-conditioned when e is tiny)
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.label; }
 
 class ElementsRoundTrip : public ::testing::TestWithParam<Case> {};
 

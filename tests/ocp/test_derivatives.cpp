@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <complex>
+#include <ostream>
 #include <random>
 #include <sens/ocp/problems.hpp>
 #include <sens/ocp/transcription.hpp>
@@ -90,6 +91,8 @@ struct Case {
   bool shuttle;
   bool heating;
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 OcpProblem make(const Case& c) {
   return c.shuttle ? shuttle_problem(ocp_test::shuttle_dynamics(), c.heating)
