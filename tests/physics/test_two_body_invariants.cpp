@@ -141,8 +141,8 @@ TEST(SeedOrbit, PerturbedRepropagationIsSecondOrderAccurate) {
         for (int k = 0; k < 6; ++k) quad += r.stt[i * 36 + j * 6 + k] * d[j] * d[k];
       }
       const double dx = p.xf[i] - r.xf[i];
-      e1 = std::max(e1, std::abs(dx - lin));
-      e2 = std::max(e2, std::abs(dx - lin - 0.5 * quad));
+      e1 = nan_max(e1, std::abs(dx - lin));
+      e2 = nan_max(e2, std::abs(dx - lin - 0.5 * quad));
     }
     std::printf("[invariants] |d| x %.2f: first-order residual %.3e, second-order residual %.3e\n", scale, e1, e2);
     e1s.push_back(e1);
