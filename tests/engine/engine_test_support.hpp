@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "sens_test/temp_dir.hpp"
+
 namespace sens::test {
 
 namespace fs = std::filesystem;
@@ -30,33 +32,7 @@ inline fs::path model_plugin(const std::string& name) { return plugin_dir / ("se
 inline fs::path backend_plugin(const std::string& name) { return plugin_dir / ("sens-backend-" + name + ".so"); }
 inline fs::path bad_plugin(const std::string& name) { return bad_plugin_dir / ("sens-model-" + name + ".so"); }
 
-// A fresh folder under the system temporary folder, removed with its contents at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "sens-engine-test-XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    m_path = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(m_path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] const fs::path& path() const { return m_path; }
-  [[nodiscard]] fs::path operator/(const std::string& name) const { return m_path / name; }
-  // The names of the entries in the folder, sorted.
-  [[nodiscard]] std::vector<std::string> entries() const {
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(m_path)) out.push_back(e.path().filename().string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  fs::path m_path;
-};
+using sens_test::TempDir;  // sens_test/temp_dir.hpp
 
 // Sets (or, with std::nullopt, unsets) an environment variable for the scope.
 class ScopedEnv {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ocp_command.hpp"
+#include "sens_test/temp_dir.hpp"
 
 namespace {
 
@@ -39,8 +40,8 @@ std::string error_of(const std::vector<std::string>& args) {
 }  // namespace
 
 TEST(OcpCli, SolvesWritesJsonAndWarmStartsFromIt) {
-  const auto dir = std::filesystem::temp_directory_path() / "sens_ocp_cli_test";
-  std::filesystem::create_directories(dir);
+  const sens_test::TempDir tmp;  // removed at the end, also when an assertion fails
+  const std::filesystem::path& dir = tmp.path();
   const std::string coarse = (dir / "coarse.json").string();
   ASSERT_EQ(run({"ocp", "solve", "--problem", "orbit_raising", "--nodes", "12", "--json", coarse}), 0);
   nlohmann::json j;
@@ -81,7 +82,6 @@ TEST(OcpCli, SolvesWritesJsonAndWarmStartsFromIt) {
   std::ifstream(primal) >> p;
   EXPECT_NEAR(d["objective"].get<double>(), -0.31933103767, 1e-6);
   EXPECT_LT(d["iterations"].get<int>(), p["iterations"].get<int>());
-  std::filesystem::remove_all(dir);
 }
 
 TEST(OcpCli, NonConvergenceExitsNonZero) {
