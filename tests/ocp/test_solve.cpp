@@ -18,10 +18,13 @@
 #include <vector>
 
 #include "ocp_test_models.hpp"
+#include "sens_test/compare.hpp"
 
 using namespace sens::ocp;
 
 namespace {
+
+using sens_test::nan_max;  // std::max(worst, NaN) would keep `worst`
 
 constexpr double kThrust = 0.01, kMu = 1.0, kTf = 20.0;
 
@@ -83,6 +86,14 @@ std::array<double, 3> indirect_solution(std::array<double, 3> l0) {
     }
   }
   return l0;
+}
+
+// A shuttle solution at 40 nodes from the cold start against Betts' optimum (Practical Methods for
+// Optimal Control, Example 6.1): the cross range in degrees and the final time in seconds.
+void expect_matches_betts(const OcpSolution& sol, double cross_range_deg, double tf) {
+  EXPECT_NEAR(sol.objective, cross_range_deg, 0.02);
+  EXPECT_NEAR(sol.tf, tf, 5.0);
+  EXPECT_LE(sol.iterations, 60);
 }
 
 }  // namespace
@@ -166,8 +177,8 @@ TEST(OrbitRaising, WarmStartMultipliersAreWeightNormalised) {
   for (int i = 1; i <= 60; ++i)
     for (int s = 0; s < 4; ++s) {
       const double start = -it.lambda[tr.row_f(i, s)] / tr.radau().weights[i - 1];
-      worst = std::max(worst, std::fabs(start - fine.costates[i * 4 + s]));
-      scale = std::max(scale, std::fabs(fine.costates[i * 4 + s]));
+      worst = nan_max(worst, std::fabs(start - fine.costates[i * 4 + s]));
+      scale = nan_max(scale, std::fabs(fine.costates[i * 4 + s]));
     }
   EXPECT_LT(worst, 1e-3 * scale);
   // Same node count: the multipliers come back unchanged.
@@ -231,25 +242,20 @@ TEST(Shuttle, MaximumCrossRangeWithHeatingLimitMatchesBetts) {
   const auto problem = shuttle_problem(ocp_test::shuttle_dynamics(), true);
   const OcpSolution sol = solve(problem, 40);
   ASSERT_TRUE(sol.converged) << sol.status;
-  EXPECT_NEAR(sol.objective, 30.6255, 0.02);  // Betts Ex. 6.1: 30.6255 deg
-  EXPECT_NEAR(sol.tf, 2198.67, 5.0);          // and tf = 2198.67 s
-  EXPECT_LE(sol.iterations, 60);
+  expect_matches_betts(sol, 30.6255, 2198.67);
   // the heating limit is respected at the nodes (to IPOPT's constraint tolerance)
   double qmax = 0.0;
   std::vector<double> y(problem.dynamics->output_dim());
   for (int i = 1; i <= sol.nodes; ++i) {
     problem.dynamics->outputs(sol.t[i], &sol.states[6 * i], &sol.controls[2 * i], problem.params.data(), y.data());
-    qmax = std::max(qmax, y[0]);
+    qmax = nan_max(qmax, y[0]);
   }
   EXPECT_LT(qmax, 70.0 + 1e-6);
   EXPECT_GT(qmax, 69.0);  // and active
 }
 
 TEST(Shuttle, MaximumCrossRangeWithoutHeatingLimitMatchesBetts) {
-  const auto problem = shuttle_problem(ocp_test::shuttle_dynamics(), false);
-  const OcpSolution sol = solve(problem, 40);
+  const OcpSolution sol = solve(shuttle_problem(ocp_test::shuttle_dynamics(), false), 40);
   ASSERT_TRUE(sol.converged) << sol.status;
-  EXPECT_NEAR(sol.objective, 34.1412, 0.02);  // Betts Ex. 6.1: 34.1412 deg
-  EXPECT_NEAR(sol.tf, 2008.59, 5.0);          // and tf = 2008.59 s
-  EXPECT_LE(sol.iterations, 60);
+  expect_matches_betts(sol, 34.1412, 2008.59);
 }

@@ -14,7 +14,7 @@
 #include <sens/backends/variational.hpp>
 
 #include "cases.hpp"
-#include "owned_backend.hpp"
+#include "sens_test/owned_backend.hpp"
 
 namespace {
 
@@ -89,29 +89,14 @@ TEST(CudaNoDevice, PropagateSaysThatNoDeviceIsPresent) {
   }
 }
 
-void expect_same(const sens::Result& a, const sens::Result& ref, double tol, const std::string& what) {
-  EXPECT_EQ(a.steps, ref.steps) << what;
-  EXPECT_LE(rel_diff(a.xf, ref.xf), 1e-15) << what;
-  EXPECT_LE(rel_diff(a.stm, ref.stm), tol) << what;
-  if (ref.order == 2) {
-    EXPECT_LE(rel_diff(a.stt, ref.stt), tol) << what;
-  }
-  if (!ref.dxf_du.empty()) {
-    EXPECT_LE(rel_diff(a.dxf_du, ref.dxf_du), tol) << what;
-  }
-}
-
 TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
-  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
-  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const sens_test::OwnedBackend var{sens::backends::variational::create()};
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
       auto p = problem_for(c, order);
-      const auto ref =
-          sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+      const auto ref = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
       const auto rv = sens::propagate(*c.dynamics, var, p);
       p.options = {{"nsub", "32"}, {"block", "64"}};
       const auto rc = sens::propagate(*c.dynamics, cuda, p);
@@ -125,13 +110,10 @@ TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
 TEST(Cuda, SubTrajectoryBoundaries) {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
-  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
-  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order);
-    const auto ref =
-        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto ref = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
     const long s = ref.steps;
     for (const long nsub : {16L, 48L, (s / 16) * 16, (s / 16 + 1) * 16, 1L << 20}) {
       for (const std::string block : {"32", "256"}) {
@@ -156,8 +138,7 @@ TEST(Cuda, SubTrajectoryBoundaries) {
     p.tf = 1.0;  // a single step
     p.integrator.initial_step = 1.0;
     p.options = {};
-    const auto one =
-        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    const auto one = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
     ASSERT_EQ(one.steps, 1);
     expect_same(sens::propagate(*c.dynamics, cuda, p), one, 1e-14, "single step");
   }
@@ -166,24 +147,21 @@ TEST(Cuda, SubTrajectoryBoundaries) {
 TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
-  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
-  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
-    p.tf = 100 * seed_orbit_period();
-    const auto ref =
-        sens::propagate(*c.dynamics, order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, p);
+    p.tf = 100 * seed_period();
+    const auto ref = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
     const auto rc = sens::propagate(*c.dynamics, cuda, p);
-    const double dm = rel_diff(rc.stm, ref.stm), dt = order == 2 ? rel_diff(rc.stt, ref.stt) : 0.0;
+    const double dm = max_rel_diff(rc.stm, ref.stm), dt = order == 2 ? max_rel_diff(rc.stt, ref.stt) : 0.0;
     p.options = {{"reduce", "tree"}};
     const auto rt = sens::propagate(*c.dynamics, cuda, p);
     p.options = {{"reduce", "sequential"}};
     const auto rs = sens::propagate(*c.dynamics, cuda, p);
     std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm " << dm << " stt " << dt
-              << "; sequential: stm " << rel_diff(rs.stm, ref.stm) << " stt "
-              << (order == 2 ? rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm " << rel_diff(rt.stm, ref.stm)
-              << " stt " << (order == 2 ? rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
+              << "; sequential: stm " << max_rel_diff(rs.stm, ref.stm) << " stt "
+              << (order == 2 ? max_rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm " << max_rel_diff(rt.stm, ref.stm)
+              << " stt " << (order == 2 ? max_rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
     for (const auto& d : rc.diagnostics) std::cout << "[ diag ] " << d << "\n";
     // The target is 1e-12; `dual` itself is 4.7e-12 from a quad-precision product on this mesh
     // (docs/gpu.md, "Accuracy"), so the agreement is bounded by the two methods' own rounding.
@@ -223,6 +201,7 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
       const auto gpu = sens::backends::cuda::device_step_maps(*c.dynamics, order, rec, c.u,
                                                               sens::default_parameters(*c.dynamics), 0, &xn_gpu);
       const int ms = sens::map_size(w, order);
+      ASSERT_EQ(gpu.size(), static_cast<std::size_t>(count * ms)) << c.name << " order " << order;
       std::vector<double> cpu(gpu.size()), xn_cpu(static_cast<std::size_t>(count) * n);
       for (long j = 0; j < count; ++j)
         sens::dispatch_width(w, [&](auto W) {
@@ -234,16 +213,18 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
       for (long j = 0; j < count; ++j) {
         const std::vector<double> a(gpu.begin() + j * ms, gpu.begin() + (j + 1) * ms),
             b(cpu.begin() + j * ms, cpu.begin() + (j + 1) * ms);
-        worst = std::max(worst, rel_diff(a, b));
+        worst = nan_max(worst, max_rel_diff(a, b));
       }
-      const double xdiff = rel_diff(xn_gpu, xn_cpu);
+      const double xdiff = max_rel_diff(xn_gpu, xn_cpu);
       std::cout << "[ cpu/gpu ] " << c.name << " order " << order << ": max rel diff of per-step maps " << worst
                 << ", of x_next " << xdiff << "\n";
-      EXPECT_LE(worst, 1e-13) << c.name << " order " << order;
+      EXPECT_LE(worst, 1e-13) << c.name << " order " << order;  // NaN (nan_max) fails
       if (c.name == "two_body" || c.name == "two_body_j2" || c.name == "cr3bp") {
-        EXPECT_EQ(xdiff, 0.0) << c.name << ": + - * / sqrt only, so the GPU step must equal the CPU step bit for bit";
+        EXPECT_TRUE(near_rel("x_next", xn_gpu, xn_cpu, 0.0))
+            << c.name << ": + - * / sqrt only, so the GPU step must equal the CPU step bit for bit";
       } else {
-        EXPECT_LE(xdiff, 1e-14) << c.name;  // the CUDA and glibc sin/cos/exp differ by an ulp or so
+        EXPECT_TRUE(near_rel("x_next", xn_gpu, xn_cpu, 1e-14))
+            << c.name;  // the CUDA and glibc sin/cos/exp differ by an ulp or so
       }
     }
   }

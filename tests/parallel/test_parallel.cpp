@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <random>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/hyperdual.hpp>
@@ -15,13 +16,15 @@
 #include <sens/engine.hpp>
 #include <sens/integrator/rk87.hpp>
 #include <sens/model_adapter.hpp>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 
 #include "cases.hpp"
-#include "compose_oracle.hpp"
-#include "owned_backend.hpp"
+#include "sens_test/compose_oracle.hpp"
+#include "sens_test/owned_backend.hpp"
+#include "sens_test/test_model.hpp"
 
 namespace {
 
@@ -31,45 +34,29 @@ sens::Result run(const sens::SensitivityBackend& b, const Case& c, const sens::P
   return sens::propagate(*c.dynamics, b, p);
 }
 
-void expect_same(const sens::Result& a, const sens::Result& ref, double tol, const std::string& what) {
-  EXPECT_EQ(a.steps, ref.steps) << what;
-  EXPECT_LE(rel_diff(a.xf, ref.xf), 1e-15) << what;
-  EXPECT_LE(rel_diff(a.stm, ref.stm), tol) << what;
-  if (ref.order == 2) {
-    EXPECT_LE(rel_diff(a.stt, ref.stt), tol) << what;
-  }
-  if (!ref.dxf_du.empty()) {
-    EXPECT_LE(rel_diff(a.dxf_du, ref.dxf_du), tol) << what;
+// `parallel` with `options` against `variational` and the forward-mode backend of the order (dual,
+// hyper-dual) on every model, to `tol`; its state is the state-only run's, bit for bit.
+void expect_agreement_on_every_model(int order, const std::map<std::string, std::string>& options, double tol) {
+  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
+  const sens_test::OwnedBackend var{sens::backends::variational::create()};
+  const std::string forward = order == 1 ? " vs dual" : " vs hyperdual";
+  for (const auto& c : all_cases()) {
+    auto p = problem_for(c, order);
+    const auto rv = run(var, c, p), rf = run(forward_mode_backend(order), c, p);
+    p.options = options;
+    const auto rp = run(par, c, p);
+    expect_same(rp, rv, tol, c.name + " vs variational");
+    expect_same(rp, rf, tol, c.name + forward);
+    EXPECT_EQ(rp.xf, rf.xf) << c.name << ": the state must be the state-only run's, bit for bit";
   }
 }
 
 TEST(Parallel, AgreesWithVariationalAndDualOnEveryModelOrder1) {
-  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
-  const sens_test::OwnedBackend var{sens::backends::variational::create()};
-  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
-  for (const auto& c : all_cases()) {
-    auto p = problem_for(c, 1);
-    const auto rv = run(var, c, p), rd = run(dual, c, p);
-    p.options = {{"nsub", "37"}, {"threads", "3"}};
-    const auto rp = run(par, c, p);
-    expect_same(rp, rv, 1e-12, c.name + " vs variational");
-    expect_same(rp, rd, 1e-12, c.name + " vs dual");
-    EXPECT_EQ(rp.xf, rd.xf) << c.name << ": the state must be the state-only run's, bit for bit";
-  }
+  expect_agreement_on_every_model(1, {{"nsub", "37"}, {"threads", "3"}}, 1e-12);
 }
 
 TEST(Parallel, AgreesWithVariationalAndHyperdualOnEveryModelOrder2) {
-  const sens_test::OwnedBackend par{sens::backends::parallel::create()};
-  const sens_test::OwnedBackend var{sens::backends::variational::create()};
-  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
-  for (const auto& c : all_cases()) {
-    auto p = problem_for(c, 2);
-    const auto rv = run(var, c, p), rh = run(hyp, c, p);
-    p.options = {{"nsub", "23"}, {"threads", "4"}};
-    const auto rp = run(par, c, p);
-    expect_same(rp, rv, 1e-11, c.name + " vs variational");
-    expect_same(rp, rh, 1e-11, c.name + " vs hyperdual");
-  }
+  expect_agreement_on_every_model(2, {{"nsub", "23"}, {"threads", "4"}}, 1e-11);
 }
 
 TEST(Parallel, SubTrajectoryBoundaries) {
@@ -103,24 +90,22 @@ TEST(Parallel, SubTrajectoryBoundaries) {
 
 TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
   const sens_test::OwnedBackend par{sens::backends::parallel::create()};
-  const sens_test::OwnedBackend dual{sens::backends::dual::create()};
-  const sens_test::OwnedBackend hyp{sens::backends::hyperdual::create()};
   const Case c = all_cases()[0];
   for (int order : {1, 2}) {
     auto p = problem_for(c, order, 1e-14);
-    p.tf = 100 * seed_orbit_period();
-    const auto ref = run(order == 1 ? static_cast<const sens::SensitivityBackend&>(dual) : hyp, c, p);
+    p.tf = 100 * seed_period();
+    const auto ref = run(forward_mode_backend(order), c, p);
     p.options = {{"threads", "3"}};
     const auto rp = run(par, c, p);  // reduce=chunked, chunk 16
     p.options = {{"threads", "3"}, {"reduce", "sequential"}};
     const auto rs = run(par, c, p);
     p.options = {{"threads", "3"}, {"reduce", "tree"}};
     const auto rt = run(par, c, p);
-    auto stt_diff = [&](const sens::Result& a) { return order == 2 ? rel_diff(a.stt, ref.stt) : 0.0; };
+    auto stt_diff = [&](const sens::Result& a) { return order == 2 ? max_rel_diff(a.stt, ref.stt) : 0.0; };
     std::cout << "[ 100 revs ] order " << order << " steps " << ref.steps << " chunked: stm "
-              << rel_diff(rp.stm, ref.stm) << " stt " << stt_diff(rp) << "; sequential: stm "
-              << rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm " << rel_diff(rt.stm, ref.stm)
-              << " stt " << stt_diff(rt) << "\n";
+              << max_rel_diff(rp.stm, ref.stm) << " stt " << stt_diff(rp) << "; sequential: stm "
+              << max_rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm "
+              << max_rel_diff(rt.stm, ref.stm) << " stt " << stt_diff(rt) << "\n";
     expect_same(rs, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, sequential, order " + std::to_string(order));
     // The target is 1e-12. Against a quad-precision product of the same discrete map
     // (bench/fold_accuracy.cpp) `dual` itself is 4.7e-12 off, the 16-step chunks 1.9e-12 and the
@@ -138,14 +123,15 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
 double symplectic_defect(const std::vector<double>& phi) {
   const int n = 6;
   auto J = [](int a, int b) { return (a < 3 && b == a + 3) ? 1.0 : (a >= 3 && b == a - 3) ? -1.0 : 0.0; };
-  double worst = 0, scale = 0;
-  for (double v : phi) scale = std::max(scale, std::fabs(v));
+  if (phi.size() != static_cast<std::size_t>(n * n)) return INFINITY;
+  double worst = 0;
+  const double scale = max_abs(phi);  // NaN if phi is not finite, and then so is the defect
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       double s = 0;
       for (int a = 0; a < n; ++a)
         for (int b = 0; b < n; ++b) s += phi[a * n + i] * J(a, b) * phi[b * n + j];
-      worst = std::max(worst, std::fabs(s - J(i, j)));
+      worst = nan_max(worst, std::fabs(s - J(i, j)));
     }
   return worst / (scale * scale);
 }
@@ -155,7 +141,7 @@ TEST(Parallel, StmIsAsSymplecticAsDual) {
   const sens_test::OwnedBackend dual{sens::backends::dual::create()};
   const Case c = all_cases()[0];
   auto p = problem_for(c, 1, 1e-14);
-  p.tf = 100 * seed_orbit_period();
+  p.tf = 100 * seed_period();
   const auto rd = run(dual, c, p);
   const auto rp = run(par, c, p);
   const double sd = symplectic_defect(rd.stm), sp = symplectic_defect(rp.stm);
@@ -206,12 +192,9 @@ TEST(Parallel, BackwardsAndFromANonzeroStartTime) {
 // A harmonic oscillator whose right-hand side throws past t = 5: on the derivative scalars only
 // (the workers' re-taken steps fail) or on double too (the integration itself fails).
 template <bool InDouble>
-struct ThrowsPastFive {
+struct ThrowsPastFive : GenericModel<2> {
   static constexpr const char* name = "throws_past_five";
   static constexpr const char* description = "x'' = -x, throws for t > 5";
-  static constexpr int state_dim = 2, control_dim = 0, param_count = 0;
-  static constexpr sens::ParamSpec params[1] = {{"unused", 0.0, "", ""}};
-  static constexpr sens::StateLayout layout = sens::StateLayout::generic;
   template <class T>
   static void rhs(double t, const T* x, const T* /*u*/, const double* /*p*/, T* dxdt) {
     if ((InDouble || !std::is_same_v<T, double>)&&t > 5.0) throw std::runtime_error("rhs refuses t > 5");
@@ -325,11 +308,11 @@ TEST(Stepwise, TreeProductEqualsSequentialProduct) {
     const auto counter = sens::stepwise::tree_reduce(n, order, flat.data(), static_cast<long>(maps.size()));
     std::vector<double> counter_phi(counter.begin(), counter.begin() + n * n);
     for (int i = 0; i < n; ++i) counter_phi[i * n + i] += 1.0;
-    EXPECT_LE(rel_diff(tree.phi, seq.phi), 1e-12);
-    EXPECT_LE(rel_diff(counter_phi, seq.phi), 1e-12);
+    EXPECT_TRUE(near_rel("phi", tree.phi, seq.phi, 1e-12));
+    EXPECT_TRUE(near_rel("phi", counter_phi, seq.phi, 1e-12));
     if (order == 2) {
-      EXPECT_LE(rel_diff(tree.psi, seq.psi), 1e-12);
-      EXPECT_LE(rel_diff(std::vector<double>(counter.begin() + n * n, counter.end()), seq.psi), 1e-12);
+      EXPECT_TRUE(near_rel("psi", tree.psi, seq.psi, 1e-12));
+      EXPECT_TRUE(near_rel("psi", std::span<const double>(counter).subspan(n * n), seq.psi, 1e-12));
     }
     // A power-of-two count: the binary-counter tree has tree_product's shape.
     std::vector<sens::SensitivityMap> first64(maps.begin(), maps.begin() + 64);
@@ -337,7 +320,7 @@ TEST(Stepwise, TreeProductEqualsSequentialProduct) {
     const auto c64 = sens::stepwise::tree_reduce(n, order, flat.data(), 64);
     std::vector<double> c64_phi(c64.begin(), c64.begin() + n * n);
     for (int i = 0; i < n; ++i) c64_phi[i * n + i] += 1.0;
-    EXPECT_LE(rel_diff(c64_phi, t64.phi), 1e-14);
+    EXPECT_TRUE(near_rel("phi", c64_phi, t64.phi, 1e-14));
   }
 }
 
@@ -371,9 +354,9 @@ TEST(Stepwise, ChunkFoldsComposeToTheSequentialProduct) {
       }
       std::vector<double> phi(acc.begin(), acc.begin() + n * n);
       for (int i = 0; i < n; ++i) phi[i * n + i] += 1.0;
-      EXPECT_LE(rel_diff(phi, seq.phi), 1e-12) << "chunk " << chunk << " order " << order;
+      EXPECT_TRUE(near_rel("phi", phi, seq.phi, 1e-12)) << "chunk " << chunk << " order " << order;
       if (order == 2) {
-        EXPECT_LE(rel_diff(std::vector<double>(acc.begin() + n * n, acc.end()), seq.psi), 1e-12) << "chunk " << chunk;
+        EXPECT_TRUE(near_rel("psi", std::span<const double>(acc).subspan(n * n), seq.psi, 1e-12)) << "chunk " << chunk;
       }
     }
   }
@@ -458,7 +441,7 @@ TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
     p.options = {{"threads", "3"}, {"tail_nsub", "24"}};
     const auto r24 = run(par, c, p);
     EXPECT_NE(r24.stm, ref.stm) << "order " << order;
-    EXPECT_LE(rel_diff(r24.stm, ref.stm), 1e-12) << "order " << order;
+    EXPECT_TRUE(near_rel("stm", r24.stm, ref.stm, 1e-12)) << "order " << order;
   }
 }
 
