@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <new>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
 #include <span>
@@ -130,12 +132,24 @@ Result propagate(const Dynamics& d, const SensitivityBackend& b, const Problem& 
   validate(d, b, p);
   const auto start = std::chrono::steady_clock::now();
   Result r;
-  if (p.params.empty() && !d.parameter_specs().empty()) {
-    Problem q = p;
-    q.params = default_parameters(d);
-    r = b.run(d, q);
-  } else {
-    r = b.run(d, p);
+  // A backend is untrusted code: anything it throws that is not a sens::Error (std::bad_alloc
+  // aside) becomes one that names it, instead of terminating the host.
+  try {
+    if (p.params.empty() && !d.parameter_specs().empty()) {
+      Problem q = p;
+      q.params = default_parameters(d);
+      r = b.run(d, q);
+    } else {
+      r = b.run(d, p);
+    }
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(ErrorKind::plugin, fmt::format("backend '{}' failed: {}", b.name(), e.what()));
+  } catch (...) {
+    throw Error(ErrorKind::plugin, fmt::format("backend '{}' threw something that is not an exception", b.name()));
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   check_result(b, d, p, r);
