@@ -29,37 +29,38 @@ struct Tolerance {
 // Exact backends (measured: STM <= 7.0e-15, STT <= 3.4e-14, dxf/du <= 1.2e-16, the largest on
 // cr3bp; hyperdual vector is bit-identical to variational on every model).
 //
-// Finite differences at their default steps (eps^(1/p), eps^(1/(p+1)) relative): their error is
-// the truncation error of the stencil at that step, which on the one-revolution orbit (secular
-// growth of the derivatives) and on the re-entry (the exponential atmosphere over a 1500 ft step)
-// is far from the eps^((p-1)/p) the default is chosen for; CD7 is the least accurate of the three
-// there. The complex step is exact to rounding (measured STM <= 4.3e-15, dxf/du <= 3.6e-16).
+// Finite differences at their default steps (step=auto: searched per input from eps^(1/(p+1))
+// down, the estimate that agrees best with its neighbours). With the old fixed default
+// eps^(1/(p+1)) max(|z_j|, 1) the one-revolution orbit (secular growth of the derivatives) and the
+// re-entry (the exponential atmosphere over a 1500 ft step) were far off (fd7/two_body: STM 2e-3,
+// STT 6e-2); these bounds are ten times tighter than that for every case (issue 15, item 18). The complex step is exact
+// to rounding (measured STM <= 4.3e-15, dxf/du <= 3.6e-16).
 Tolerance tolerance(const std::string& backend, const std::string& model) {
   if (backend == "variational_explicit" || backend == "dual" || backend == "hyperdual_vector" ||
       backend == "hyperdual_pairs")
     return {1e-13, 2e-13, 1e-13};
   if (backend == "complex_step") return {1e-13, 0.0, 1e-13};
   static const std::map<std::string, Tolerance> fd = {
-      {"fd3/two_body", {2e-07, 2e-04, 0.0}},                    // measured 3.23e-08 3.37e-05 0.00e+00
-      {"fd3/two_body_j2", {1e-08, 5e-06, 0.0}},                 // measured 1.21e-09 6.47e-07 0.00e+00
-      {"fd3/cr3bp", {5e-08, 2e-05, 0.0}},                       // measured 4.88e-09 3.07e-06 0.00e+00
-      {"fd3/orbit_raising", {2e-09, 5e-06, 2e-08}},             // measured 3.71e-10 6.12e-07 3.82e-09
-      {"fd3/shuttle_reentry", {1e-07, 1e-04, 1e-09}},           // measured 1.02e-08 1.27e-05 1.40e-10
-      {"fd5/two_body", {1e-05, 5e-03, 0.0}},                    // measured 1.92e-06 7.27e-04 0.00e+00
-      {"fd5/two_body_j2", {1e-08, 2e-06, 0.0}},                 // measured 1.24e-09 2.98e-07 0.00e+00
-      {"fd5/cr3bp", {2e-07, 5e-05, 0.0}},                       // measured 2.31e-08 5.40e-06 0.00e+00
-      {"fd5/orbit_raising", {2e-09, 2e-06, 1e-10}},             // measured 3.27e-10 3.00e-07 1.70e-11
-      {"fd5/shuttle_reentry", {5e-06, 1e-03, 2e-10}},           // measured 8.11e-07 1.52e-04 2.65e-11
-      {"fd7/two_body", {2e-02, 5e-01, 0.0}},                    // measured 2.03e-03 6.11e-02 0.00e+00
-      {"fd7/two_body_j2", {5e-07, 5e-05, 0.0}},                 // measured 4.77e-08 5.66e-06 0.00e+00
-      {"fd7/cr3bp", {2e-05, 5e-03, 0.0}},                       // measured 3.53e-06 5.20e-04 0.00e+00
-      {"fd7/orbit_raising", {1e-07, 5e-05, 2e-11}},             // measured 1.25e-08 5.56e-06 2.92e-12
-      {"fd7/shuttle_reentry", {5e-03, 1e-01, 2e-09}},           // measured 8.79e-04 1.94e-02 2.02e-10
-      {"fd5_adaptive/two_body", {1e-05, 5e-03, 0.0}},           // measured 1.92e-06 7.27e-04 0.00e+00
-      {"fd5_adaptive/two_body_j2", {1e-08, 2e-06, 0.0}},        // measured 1.24e-09 2.98e-07 0.00e+00
-      {"fd5_adaptive/cr3bp", {2e-07, 5e-05, 0.0}},              // measured 2.31e-08 5.40e-06 0.00e+00
-      {"fd5_adaptive/orbit_raising", {2e-09, 2e-06, 5e-10}},    // measured 3.28e-10 3.00e-07 8.18e-11
-      {"fd5_adaptive/shuttle_reentry", {5e-06, 1e-03, 2e-10}},  // measured 8.11e-07 1.52e-04 2.64e-11
+      {"fd3/two_body", {2e-8, 1e-5, 0.0}},                    // measured 1.31e-09 8.66e-07 0.00e+00
+      {"fd3/two_body_j2", {1e-8, 2e-5, 0.0}},                 // measured 6.81e-10 1.32e-06 0.00e+00
+      {"fd3/cr3bp", {1e-8, 1e-5, 0.0}},                       // measured 1.13e-09 7.76e-07 0.00e+00
+      {"fd3/orbit_raising", {5e-9, 2e-5, 2e-7}},              // measured 2.99e-10 1.46e-06 1.63e-08
+      {"fd3/shuttle_reentry", {5e-10, 5e-7, 2e-9}},           // measured 3.88e-11 2.77e-08 1.44e-10
+      {"fd5/two_body", {1e-9, 5e-8, 0.0}},                    // measured 1.02e-10 4.30e-09 0.00e+00
+      {"fd5/two_body_j2", {1e-10, 5e-8, 0.0}},                // measured 9.72e-12 3.66e-09 0.00e+00
+      {"fd5/cr3bp", {2e-10, 1e-7, 0.0}},                      // measured 1.69e-11 8.89e-09 0.00e+00
+      {"fd5/orbit_raising", {5e-11, 5e-8, 2e-10}},            // measured 3.48e-12 2.73e-09 1.71e-11
+      {"fd5/shuttle_reentry", {5e-11, 2e-8, 1e-10}},          // measured 2.81e-12 1.35e-09 8.60e-12
+      {"fd7/two_body", {1e-10, 5e-8, 0.0}},                   // measured 6.76e-12 3.98e-09 0.00e+00
+      {"fd7/two_body_j2", {1e-10, 1e-8, 0.0}},                // measured 6.55e-12 8.50e-10 0.00e+00
+      {"fd7/cr3bp", {5e-11, 5e-9, 0.0}},                      // measured 2.73e-12 3.92e-10 0.00e+00
+      {"fd7/orbit_raising", {2e-11, 1e-8, 5e-11}},            // measured 1.61e-12 1.13e-09 2.92e-12
+      {"fd7/shuttle_reentry", {1e-12, 1e-9, 5e-12}},          // measured 1.23e-13 1.23e-10 5.62e-13
+      {"fd5_adaptive/two_body", {5e-10, 1e-7, 0.0}},          // measured 3.58e-11 6.68e-09 0.00e+00
+      {"fd5_adaptive/two_body_j2", {2e-10, 5e-8, 0.0}},       // measured 2.34e-11 4.06e-09 0.00e+00
+      {"fd5_adaptive/cr3bp", {1e-10, 1e-7, 0.0}},             // measured 8.57e-12 8.80e-09 0.00e+00
+      {"fd5_adaptive/orbit_raising", {2e-11, 5e-7, 1e-9}},    // measured 1.32e-12 3.01e-08 8.19e-11
+      {"fd5_adaptive/shuttle_reentry", {1e-9, 2e-7, 1e-10}},  // measured 6.33e-11 2.04e-08 7.26e-12
   };
   return fd.at(backend + "/" + model);
 }

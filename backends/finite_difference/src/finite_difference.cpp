@@ -24,8 +24,9 @@ class Backend final : public SensitivityBackend {
              false,
              {{"stencil", "5", "3, 5 or 7 points (the paper's CD3, CD5, CD7)"},
               {"step", "auto",
-               "relative step h_j = step * max(|z_j|, 1); auto: eps^(1/p) (first) and eps^(1/(p+1)) (second "
-               "derivatives)"},
+               "relative step h_j = step * max(|z_j|, 1); auto: chosen per input from 9 candidates "
+               "eps^(1/(p+1)) max(|z_j|, 1) 10^(-k/2), k = 0..8, the estimate that agrees best with its "
+               "neighbours (second derivatives: that step times eps^(-1/((p+1)(p+2))))"},
               {"mesh", "frozen",
                "frozen: perturbed runs replay the nominal mesh; adaptive: they re-run the step control"}}}) {}
 
@@ -40,8 +41,7 @@ class Backend final : public SensitivityBackend {
     const diff::CentralStencil& st = diff::central_stencil(points);
     const bool frozen = opts.choice("mesh", {"frozen", "adaptive"}) == "frozen";
     const bool auto_step = opts.str("step") == "auto";
-    const double step1 = auto_step ? diff::default_relative_step(st, 1) : opts.real("step", 1e-300, 1.0);
-    const double step2 = auto_step ? diff::default_relative_step(st, 2) : step1;
+    const double fixed_step = auto_step ? 0.0 : opts.real("step", 1e-300, 1.0);
 
     Result r = make_result(d, p);
     const int n = r.n, w = n + r.m;
@@ -61,21 +61,35 @@ class Backend final : public SensitivityBackend {
     }
     if (frozen) map.replay(&nominal_result.mesh_t, &nominal_result.mesh_h);
 
-    auto steps_of = [&](double rel) {
-      std::vector<double> h(static_cast<std::size_t>(w));
-      for (int k = 0; k < w; ++k) h[k] = rel * std::max(std::abs(z[k]), 1.0);
-      return h;
-    };
+    // Steps: fixed (step = h_rel, h_j = h_rel max(|z_j|, 1)), or searched per input (step = auto):
+    // the classical eps^(1/(p+1)) rule assumes derivatives of every order of similar size, which a
+    // long propagation is far from (the seed orbit's best CD5 step over 49 revolutions is ~100x
+    // smaller), so it is only where the search starts.
+    std::vector<double> h1(static_cast<std::size_t>(w)), h2(static_cast<std::size_t>(w));
     std::vector<double> jac(static_cast<std::size_t>(n) * w);
-    diff::central_jacobian(map, st, w, n, z.data(), steps_of(step1).data(), jac.data());
+    if (auto_step) {
+      for (int k = 0; k < w; ++k) h1[k] = diff::default_relative_step(st, 1) * std::max(std::abs(z[k]), 1.0);
+      diff::central_jacobian_search(map, st, w, n, z.data(), h1.data(), 9, 1.0 / std::sqrt(10.0), jac.data(),
+                                    h1.data());
+      const double second_over_first = diff::default_relative_step(st, 2) / diff::default_relative_step(st, 1);
+      for (int k = 0; k < w; ++k) h2[k] = diff::representable_step(z[k], h1[k] * second_over_first);
+    } else {
+      for (int k = 0; k < w; ++k) h1[k] = h2[k] = fixed_step * std::max(std::abs(z[k]), 1.0);
+      diff::central_jacobian(map, st, w, n, z.data(), h1.data(), jac.data());
+    }
     store_jacobian(r, jac);
     if (p.order == 2) {
       // The STT over x0: the centre of the pure stencils is F(z0) on the same map as the others.
       std::vector<double> centre(r.xf);
       if (frozen) map(z.data(), centre.data());
       std::vector<double> hess(static_cast<std::size_t>(n) * n * n);
-      diff::central_hessian(map, st, w, n, n, z.data(), steps_of(step2).data(), centre.data(), hess.data());
+      diff::central_hessian(map, st, w, n, n, z.data(), h2.data(), centre.data(), hess.data());
       store_hessian(r, hess, n);
+    }
+    if (auto_step) {
+      std::string text = "finite-difference: steps (relative to max(|z_j|, 1)) chosen by the search:";
+      for (int k = 0; k < w; ++k) text += fmt::format(" {:.1e}", h1[k] / std::max(std::abs(z[k]), 1.0));
+      r.diagnostics.push_back(text);
     }
     r.rhs_evaluations = nominal_result.rhs_evaluations;
     return r;

@@ -13,9 +13,12 @@
 // over the first w2 inputs (n x w2 x w2, both triangles).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <complex>
 #include <cstddef>
+#include <limits>
 #include <sens/diff/seeds.hpp>
 #include <sens/diff/stencils.hpp>
 #include <sens/scalar/hyper_pair.hpp>
@@ -150,6 +153,61 @@ void central_jacobian(F&& f, const CentralStencil& st, int w, int n, const doubl
     }
     zp[k] = z[k];
     for (int i = 0; i < n; ++i) jac[i * w + k] /= st.first_div * steps[k];
+  }
+}
+
+// The Jacobian by a central stencil with the step of each column chosen from the data, for maps
+// whose higher derivatives are much larger than the classical step rules assume (a long
+// propagation: the map's nonlinearity scale shrinks with its length, so eps^(1/(p+1)) |z_j| is far
+// too large there). Column j is estimated at the steps h_k = h0[j] ratio^k, k = 0..candidates-1,
+// and the estimate that agrees best with its neighbours is kept: the error of D(h) is truncation
+// (falling as h^p) above the best step and rounding (growing as eps / h) below it, so the
+// differences of successive estimates are smallest around it. chosen[j] gets the step kept.
+// Cost: candidates times the evaluations of central_jacobian.
+template <class F>
+void central_jacobian_search(F&& f, const CentralStencil& st, int w, int n, const double* z, const double* h0,
+                             int candidates, double ratio, double* jac, double* chosen) {
+  const std::size_t un = static_cast<std::size_t>(n);
+  std::vector<double> zp(z, z + w), yp(un), est(static_cast<std::size_t>(candidates) * un), steps(candidates);
+  // max_i |a_i - b_i| / max_i |b_i|, NaN-propagating
+  auto rel = [&](const double* a, const double* b) {
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < un; ++i) {
+      const double d = std::fabs(a[i] - b[i]);
+      if (!(d <= num)) num = d;
+      den = std::max(den, std::fabs(b[i]));
+    }
+    return den > 0.0 ? num / den : num;
+  };
+  for (int k = 0; k < w; ++k) {
+    for (int c = 0; c < candidates; ++c) {
+      const double h = representable_step(z[k], h0[k] * std::pow(ratio, c));
+      steps[c] = h;
+      double* d = est.data() + c * un;
+      std::fill(d, d + un, 0.0);
+      for (int s = -st.radius; s <= st.radius; ++s) {
+        const double cs = st.first[s + st.radius];
+        if (cs == 0.0) continue;
+        zp[k] = z[k] + s * h;
+        f(static_cast<const double*>(zp.data()), yp.data());
+        for (std::size_t i = 0; i < un; ++i) d[i] += cs * yp[i];
+      }
+      zp[k] = z[k];
+      for (std::size_t i = 0; i < un; ++i) d[i] /= st.first_div * h;
+    }
+    int best = 0;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < candidates; ++c) {
+      double score = 0.0;
+      if (c > 0) score = std::max(score, rel(est.data() + (c - 1) * un, est.data() + c * un));
+      if (c + 1 < candidates) score = std::max(score, rel(est.data() + (c + 1) * un, est.data() + c * un));
+      if (score < best_score) {
+        best_score = score;
+        best = c;
+      }
+    }
+    for (std::size_t i = 0; i < un; ++i) jac[i * w + k] = est[best * un + i];
+    if (chosen != nullptr) chosen[k] = steps[best];
   }
 }
 

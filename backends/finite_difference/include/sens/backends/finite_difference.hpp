@@ -12,10 +12,16 @@
 //     CD7: ( 2 f3 - 27 f2 + 270 f1 - 490 f0 + 270 f-1 - 27 f-2 + 2 f-3 ) / 180h^2
 //   mixed second derivatives: the first-derivative stencil applied in j and in k (a tensor
 //     product stencil, (p-1)^2 runs per pair).
-// Default step: the one that balances truncation and rounding in double precision. A p-point
-// stencil has truncation error O(h^(p-1)); rounding contributes eps/h to a first and eps/h^2 to
-// a second derivative, so the best steps are h = eps^(1/p) and eps^(1/(p+1)), eps = 2^-52
-// (CD3: 6.1e-6 and 1.2e-4, CD5: 7.4e-4 and 2.5e-3, CD7: 5.8e-3 and 1.1e-2).
+// Default step (step=auto), per input z_j: the classical rule h = eps^(1/p) (first) and
+// eps^(1/(p+1)) (second derivatives) times max(|z_j|, 1) balances truncation and rounding when
+// the derivatives of every order are of similar size, which a long propagation is far from: the
+// map's nonlinearity scale shrinks with the propagation's length (over the seed orbit's 49
+// revolutions the best CD5 step is ~250 times smaller, and the rule gave a 16 % STM error). So the
+// rule is only where a search starts: column j is estimated at 9 steps h0 10^(-k/2) and the
+// estimate that agrees best with its neighbours is kept (diff::central_jacobian_search; 9 times
+// the first-derivative runs); the second derivatives use that step times the classical ratio
+// eps^(1/(p+1)) / eps^(1/p). The chosen steps are listed in the result's diagnostics. step=H
+// fixes h_j = H max(|z_j|, 1) for every input instead.
 // mesh=frozen (default): the perturbed runs replay the nominal run's mesh (t_j, h_j), so they
 // difference the same discrete map the exact backends differentiate; mesh=adaptive re-runs the
 // step control for every perturbed run (differencing the adaptive map, with its noise).
