@@ -63,6 +63,12 @@ void set_parameter(Problem& p, const Dynamics& d, std::string_view name, double 
   p.params[static_cast<std::size_t>(i)] = value;
 }
 
+std::vector<int> wrt_indices(const Dynamics& d, const Problem& p) {
+  std::vector<int> out;
+  for (const std::string& name : p.wrt) out.push_back(parameter_index(d, name));
+  return out;
+}
+
 std::vector<double> parameter_values(const Dynamics& d, const Problem& p) {
   return p.params.empty() ? default_parameters(d) : p.params;
 }

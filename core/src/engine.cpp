@@ -44,12 +44,15 @@ void check_result(const SensitivityBackend& b, const Dynamics& d, const Problem&
     const std::vector<double>& values;
     std::vector<std::size_t> extents;
   };
+  const std::size_t q = p.wrt.size(), w = n + m + q;
   std::vector<Part> parts = {{"xf", r.xf, {n}}};
   if (p.order >= 1) {
     parts.push_back({"stm", r.stm, {n, n}});
     if (m > 0) parts.push_back({"dxf_du", r.dxf_du, {n, m}});
+    if (q > 0) parts.push_back({"dxf_dp", r.dxf_dp, {n, q}});
   }
   if (p.order >= 2) parts.push_back({"stt", r.stt, {n, n, n}});
+  if (p.order >= 2 && !r.d2xf_dz2.empty()) parts.push_back({"d2xf_dz2", r.d2xf_dz2, {n, w, w}});
   for (const Part& part : parts) {
     std::size_t expected = 1;
     for (std::size_t e : part.extents) expected *= e;
@@ -99,6 +102,23 @@ void validate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) 
                               d.name(), specs.size(), p.params.size()));
     }
     for (std::size_t i = 0; i < specs.size(); ++i) check_parameter(d, static_cast<int>(i), p.params[i]);
+  }
+  if (!p.wrt.empty()) {
+    const std::vector<int> idx = wrt_indices(d, p);  // names each one that does not exist
+    for (std::size_t i = 0; i < idx.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (idx[i] == idx[j])
+          throw Error(ErrorKind::invalid_input, fmt::format("parameter '{}' is named twice in wrt", p.wrt[i]));
+    if (!d.parameter_derivatives()) {
+      throw Error(ErrorKind::unsupported,
+                  fmt::format("model '{}' takes its parameters as double only, so it has no derivatives with respect "
+                              "to '{}'; write its rhs as template <class T, class P> ... const P* p (sens/model.hpp)",
+                              d.name(), p.wrt[0]));
+    }
+    if (!b.info().parameters) {
+      throw Error(ErrorKind::unsupported,
+                  fmt::format("backend '{}' does not compute derivatives with respect to parameters (wrt)", b.name()));
+    }
   }
   if (!std::isfinite(p.t0))
     throw Error(ErrorKind::invalid_input, fmt::format("t0 must be finite, but a value of {} was given", p.t0));

@@ -135,6 +135,13 @@ inline sens::Result run(const ModelCase& mc, const std::string& backend, const O
   return sens::propagate(*mc.dynamics, backend_of(backend), pb);
 }
 
+// A problem of the caller's, run with one backend configuration (options replaced).
+inline sens::Result run_problem(const ModelCase& mc, const std::string& backend, const Options& options,
+                                sens::Problem pb) {
+  pb.options = options;
+  return sens::propagate(*mc.dynamics, backend_of(backend), pb);
+}
+
 // Plain-double state propagation with the adaptive RK8(7)13M driver, controls u held constant.
 inline Vec integrate_double(const sens::Dynamics& d, Vec x, const Vec& u, double tf, double tol) {
   const Vec p = sens::default_parameters(d);

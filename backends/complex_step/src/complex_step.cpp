@@ -17,7 +17,8 @@ class Backend final : public SensitivityBackend {
                             complex_step::description,
                             {1},
                             true,
-                            {{"step", "1e-30", "imaginary perturbation h (relative to max(|z_j|, 1))"}}}) {}
+                            {{"step", "1e-30", "imaginary perturbation h (relative to max(|z_j|, 1))"}},
+                            true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
     const OptionValues opts(*this, p.options);

@@ -10,7 +10,7 @@ namespace {
 
 class Backend final : public SensitivityBackend {
  public:
-  Backend() : SensitivityBackend({dual::name, dual::description, {1}, true, {}}) {}
+  Backend() : SensitivityBackend({dual::name, dual::description, {1}, true, {}, true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
     (void)OptionValues(*this, p.options);  // refuses unknown options

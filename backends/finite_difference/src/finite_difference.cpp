@@ -28,7 +28,8 @@ class Backend final : public SensitivityBackend {
                "eps^(1/(p+1)) max(|z_j|, 1) 10^(-k/2), k = 0..8, the estimate that agrees best with its "
                "neighbours (second derivatives: that step times eps^(-1/((p+1)(p+2))))"},
               {"mesh", "frozen",
-               "frozen: perturbed runs replay the nominal mesh; adaptive: they re-run the step control"}}}) {}
+               "frozen: perturbed runs replay the nominal mesh; adaptive: they re-run the step control"}},
+             true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
     const OptionValues opts(*this, p.options);
@@ -44,7 +45,7 @@ class Backend final : public SensitivityBackend {
     const double fixed_step = auto_step ? 0.0 : opts.real("step", 1e-300, 1.0);
 
     Result r = make_result(d, p);
-    const int n = r.n, w = n + r.m;
+    const int n = r.n, w = n + r.m + r.q;
     // The nominal run records the mesh that the perturbed runs of mesh=frozen replay.
     Problem nominal = p;
     nominal.record_mesh = true;
@@ -82,9 +83,10 @@ class Backend final : public SensitivityBackend {
       // The STT over x0: the centre of the pure stencils is F(z0) on the same map as the others.
       std::vector<double> centre(r.xf);
       if (frozen) map(z.data(), centre.data());
-      std::vector<double> hess(static_cast<std::size_t>(n) * n * n);
-      diff::central_hessian(map, st, w, n, n, z.data(), h2.data(), centre.data(), hess.data());
-      store_hessian(r, hess, n);
+      const int w2 = second_order_inputs(r);
+      std::vector<double> hess(static_cast<std::size_t>(n) * w2 * w2);
+      diff::central_hessian(map, st, w, w2, n, z.data(), h2.data(), centre.data(), hess.data());
+      store_hessian(r, hess, w2);
     }
     if (auto_step) {
       std::string text = "finite-difference: steps (relative to max(|z_j|, 1)) chosen by the search:";

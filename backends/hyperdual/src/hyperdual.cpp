@@ -17,7 +17,8 @@ class Backend final : public SensitivityBackend {
                             true,
                             {{"mode", "vector",
                               "vector: one propagation in HyperDual<n+m> gives the whole tensor; "
-                              "pairs: the paper's four-part hyper-dual number, one propagation per (j,k), j <= k"}}}) {}
+                              "pairs: the paper's four-part hyper-dual number, one propagation per (j,k), j <= k"}},
+                            true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
     const OptionValues opts(*this, p.options);
@@ -29,11 +30,13 @@ class Backend final : public SensitivityBackend {
     std::vector<double> jac(static_cast<std::size_t>(n) * w);
     r.xf.resize(static_cast<std::size_t>(n));
     if (pairs) {
-      // The STT over x0 only: n(n+1)/2 pair runs, plus one run per input for the first derivatives.
-      std::vector<double> hess(p.order == 2 ? static_cast<std::size_t>(n) * n * n : 0);
-      diff::hyperpair_derivatives(map, w, n, z.data(), p.order, n, r.xf.data(), jac.data(), hess.data());
+      // One run per input for the first derivatives, plus w2(w2-1)/2 pair runs for the second
+      // (w2: the state, or all inputs when there are controls or wrt parameters).
+      const int w2 = second_order_inputs(r);
+      std::vector<double> hess(p.order == 2 ? static_cast<std::size_t>(n) * w2 * w2 : 0);
+      diff::hyperpair_derivatives(map, w, n, z.data(), p.order, w2, r.xf.data(), jac.data(), hess.data());
       store_jacobian(r, jac);
-      if (p.order == 2) store_hessian(r, hess, n);
+      if (p.order == 2) store_hessian(r, hess, w2);
     } else {
       std::vector<double> hess(static_cast<std::size_t>(n) * w * w);
       diff::hyperdual_hessian(map, w, n, z.data(), r.xf.data(), jac.data(), hess.data());

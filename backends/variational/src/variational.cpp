@@ -2,6 +2,7 @@
 #include <sens/backends/variational.hpp>
 #include <sens/diff/pointwise.hpp>
 #include <sens/error.hpp>
+#include <type_traits>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
@@ -12,9 +13,10 @@ namespace {
 constexpr int tri(int w) { return w * (w + 1) / 2; }
 
 // Augmented state of rhs=explicit: y = [x (n) | Phi (n x w, row-major) | Psi (n x w(w+1)/2, each
-// row the upper triangle packed as HyperDual::h)], w = n + m.
+// row the upper triangle packed as HyperDual::h)], w = n + m + q over z = (x, u, p_wrt): the
+// controls and the wrt parameters are the constant inputs.
 struct Layout {
-  int n, m, w, order;
+  int n, m, q, w, order;
   [[nodiscard]] int phi() const { return n; }
   [[nodiscard]] int psi() const { return n + n * w; }
   [[nodiscard]] int size() const { return order == 1 ? n + n * w : n + n * w + n * tri(w); }
@@ -25,11 +27,11 @@ struct Layout {
 // E = [Phi_z; 0 I] (w x w), since dz/dz0 of the constant controls is [0 I].
 class ExplicitRhs {
  public:
-  ExplicitRhs(const Dynamics& dyn, Layout layout, const double* controls, const double* params)
+  ExplicitRhs(const Dynamics& dyn, Layout layout, const Problem& problem)
       : m_d(dyn),
         m_l(layout),
-        m_u(controls),
-        m_p(params),
+        m_problem(problem),
+        m_wrt(wrt_indices(dyn, problem)),
         m_z(static_cast<std::size_t>(layout.w)),
         m_fz(static_cast<std::size_t>(layout.n) * layout.w),
         m_fzz(static_cast<std::size_t>(layout.n) * layout.w * layout.w),
@@ -38,8 +40,20 @@ class ExplicitRhs {
 
   void operator()(double t, const double* y, double* dy) {
     const int n = m_l.n, w = m_l.w;
-    for (int j = 0; j < w; ++j) m_z[j] = j < n ? y[j] : m_u[j - n];
-    auto f = [&](const auto* z, auto* out) { m_d.rhs(t, z, z + n, m_p, out); };
+    const int m = m_l.m;
+    for (int j = 0; j < n; ++j) m_z[j] = y[j];
+    for (int j = 0; j < m; ++j) m_z[n + j] = m_problem.u[j];
+    for (int k = 0; k < m_l.q; ++k) m_z[n + m + k] = m_problem.params[m_wrt[k]];
+    auto f = [&](const auto* z, auto* out) {
+      using S = std::remove_cv_t<std::remove_reference_t<decltype(*z)>>;
+      if (m_l.q == 0) {
+        m_d.rhs(t, z, z + n, m_problem.params.data(), out);
+      } else {
+        diff::detail::Scratch<S> ps(m_problem.params.size());
+        scalar_parameters(m_problem.params, m_wrt, z + n + m, ps.data());
+        m_d.rhs(t, z, z + n, static_cast<const S*>(ps.data()), out);
+      }
+    };
     if (m_l.order == 1) {
       diff::dual_jacobian(f, w, n, m_z.data(), dy, m_fz.data());
     } else {
@@ -82,36 +96,34 @@ class ExplicitRhs {
  private:
   const Dynamics& m_d;
   Layout m_l;
-  const double* m_u;
-  const double* m_p;
+  const Problem& m_problem;
+  std::vector<int> m_wrt;
   std::vector<double> m_z, m_fz, m_fzz, m_e, m_mat;
 };
 
 Result run_explicit(const Dynamics& d, const Problem& p) {
-  const Layout L{d.state_dim(), d.control_dim(), d.state_dim() + d.control_dim(), p.order};
+  const int q = static_cast<int>(p.wrt.size());
+  const Layout L{d.state_dim(), d.control_dim(), q, d.state_dim() + d.control_dim() + q, p.order};
   Result r = make_result(d, p);
   std::vector<double> y(static_cast<std::size_t>(L.size()), 0.0);
   for (int i = 0; i < L.n; ++i) y[i] = p.x0[i];
   for (int i = 0; i < L.n; ++i) y[L.phi() + i * L.w + i] = 1.0;  // Phi(t0) = [I 0], Psi(t0) = 0
-  ExplicitRhs rhs(d, L, p.u.data(), p.params.data());
+  ExplicitRhs rhs(d, L, p);
   const IntegrationStats stats = integrate_state<double>(rhs, L.size(), L.n, p, y.data(), r);
   require_success(variational::name, stats, p);
   r.steps = stats.steps;
   r.rejected_steps = stats.rejected_steps;
   r.rhs_evaluations = stats.rhs_evaluations;
   r.xf.assign(y.begin(), y.begin() + L.n);
-  r.stm.resize(static_cast<std::size_t>(L.n) * L.n);
-  r.dxf_du.resize(static_cast<std::size_t>(L.n) * L.m);
-  for (int i = 0; i < L.n; ++i) {
-    for (int j = 0; j < L.n; ++j) r.stm[i * L.n + j] = y[L.phi() + i * L.w + j];
-    for (int j = 0; j < L.m; ++j) r.dxf_du[i * L.m + j] = y[L.phi() + i * L.w + L.n + j];
-  }
+  store_jacobian(r, std::vector<double>(y.begin() + L.phi(), y.begin() + L.psi()));
   if (L.order == 2) {
     const int T = tri(L.w);
-    r.stt.resize(static_cast<std::size_t>(L.n) * L.n * L.n);
+    std::vector<double> hess(static_cast<std::size_t>(L.n) * L.w * L.w);
     for (int i = 0; i < L.n; ++i)
-      for (int j = 0; j < L.n; ++j)
-        for (int k = 0; k < L.n; ++k) r.stt[(i * L.n + j) * L.n + k] = y[L.psi() + i * T + sym_index(j, k, L.w)];
+      for (int j = 0; j < L.w; ++j)
+        for (int k = 0; k < L.w; ++k)
+          hess[(static_cast<std::size_t>(i) * L.w + j) * L.w + k] = y[L.psi() + i * T + sym_index(j, k, L.w)];
+    store_hessian(r, hess, L.w);
   }
   return r;
 }
@@ -126,7 +138,8 @@ class Backend final : public SensitivityBackend {
                             {{"rhs", "directional",
                               "directional: Eq. 2-3 right-hand sides as one dual/hyper-dual evaluation seeded with "
                               "(Phi, Psi) (the arithmetic of `dual` and `hyperdual`); explicit: form f_x, f_xx and "
-                              "contract (slower, independent check)"}}}) {}
+                              "contract (slower, independent check)"}},
+                            true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
     const OptionValues opts(*this, p.options);

@@ -25,6 +25,7 @@ struct BackendInfo {
   std::vector<int> orders;  // of 0, 1, 2
   bool exact = true;        // the exact derivative of the discrete map (to rounding), not an approximation
   std::vector<OptionSpec> options;
+  bool parameters = false;  // computes dxf_dp (Problem::wrt) for models whose rhs takes P = T
 };
 
 class SensitivityBackend {

@@ -11,26 +11,37 @@
 #include <sens/problem.hpp>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
 
 // f(t, x, dxdt) of the model with the controls u and the parameters p held fixed: the callable the
-// integrator takes. u may be nullptr for a model without controls.
-template <class S>
+// integrator takes. u may be nullptr for a model without controls. P is double, or S when the
+// parameters carry derivative directions (Problem::wrt).
+template <class S, class P = double>
 struct BoundRhs {
   const Dynamics& d;
   const S* u;
-  const double* p;
+  const P* p;
   void operator()(double t, const S* x, S* dxdt) const { d.rhs(t, x, u, p, dxdt); }
 };
+
+// The model's parameters in the scalar S: the ones of wrt (positions into params) from pz, in
+// that order (derivative directions), the others constants from params.
+template <class S>
+void scalar_parameters(const std::vector<double>& params, const std::vector<int>& wrt, const S* pz, S* out) {
+  for (std::size_t i = 0; i < params.size(); ++i) out[i] = S(params[i]);
+  for (std::size_t k = 0; k < wrt.size(); ++k) out[wrt[k]] = pz[k];
+}
 
 // A Result with its shape filled in from the dynamics and the problem.
 inline Result make_result(const Dynamics& d, const Problem& p) {
   Result r;
   r.n = d.state_dim();
   r.m = d.control_dim();
+  r.q = static_cast<int>(p.wrt.size());
   r.order = p.order;
   r.t0 = p.t0;
   r.tf = p.tf;
@@ -91,7 +102,7 @@ IntegrationStats integrate_state(Rhs& f, int size, int n_err, const Problem& p, 
   return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws, obs);
 }
 
-// The propagation as a map of its inputs z = (x0 | u) (w = n + m) to xf, for the pointwise schemes
+// The propagation as a map of its inputs z = (x0 | u | p_wrt) (w = n + m + q) to xf, for the pointwise schemes
 // of diff/pointwise.hpp: each call integrates the state in the scalar of its arguments from t0 to
 // tf, adaptively (the step control on the real parts reproduces the state-only mesh), or replays
 // a recorded mesh (replay()). The first adaptive call records the mesh in the Result when the
@@ -100,14 +111,15 @@ IntegrationStats integrate_state(Rhs& f, int size, int n_err, const Problem& p, 
 class PropagationMap {
  public:
   PropagationMap(std::string_view backend, const Dynamics& d, const Problem& p, Result& r)
-      : m_backend(backend), m_d(d), m_p(p), m_r(r) {}
+      : m_backend(backend), m_d(d), m_p(p), m_r(r), m_wrt(wrt_indices(d, p)) {}
 
-  [[nodiscard]] int inputs() const { return m_d.state_dim() + m_d.control_dim(); }
+  [[nodiscard]] int inputs() const { return m_d.state_dim() + m_d.control_dim() + static_cast<int>(m_wrt.size()); }
   [[nodiscard]] int outputs() const { return m_d.state_dim(); }
-  // z0 = (x0 | u) of the problem.
+  // z0 = (x0 | u | p_wrt) of the problem.
   [[nodiscard]] std::vector<double> nominal_inputs() const {
     std::vector<double> z(m_p.x0);
     z.insert(z.end(), m_p.u.begin(), m_p.u.end());
+    for (int k : m_wrt) z.push_back(m_p.params[static_cast<std::size_t>(k)]);
     return z;
   }
 
@@ -120,8 +132,28 @@ class PropagationMap {
   template <class S>
   void operator()(const S* z, S* xf) {
     const int n = m_d.state_dim(), m = m_d.control_dim();
+    const S* u = m > 0 ? z + n : nullptr;
+    if (m_wrt.empty()) {
+      BoundRhs<S> f{m_d, u, m_p.params.data()};
+      integrate(f, z, xf);
+    } else if constexpr (std::is_same_v<S, double>) {  // perturbed parameter values (differences)
+      std::vector<double> ps(m_p.params);
+      scalar_parameters(m_p.params, m_wrt, z + n + m, ps.data());
+      BoundRhs<S> f{m_d, u, ps.data()};
+      integrate(f, z, xf);
+    } else {  // parameters carrying derivative directions
+      std::vector<S> ps(m_p.params.size());
+      scalar_parameters(m_p.params, m_wrt, z + n + m, ps.data());
+      BoundRhs<S, S> f{m_d, u, ps.data()};
+      integrate(f, z, xf);
+    }
+  }
+
+ private:
+  template <class S, class F>
+  void integrate(F& f, const S* z, S* xf) {
+    const int n = m_d.state_dim();
     for (int i = 0; i < n; ++i) xf[i] = z[i];
-    BoundRhs<S> f{m_d, m > 0 ? z + n : nullptr, m_p.params.data()};
     Rk87Workspace<S> ws(n);
     IntegrationStats stats;
     if (m_mesh_t != nullptr) {
@@ -149,25 +181,35 @@ class PropagationMap {
   const Dynamics& m_d;
   const Problem& m_p;
   Result& m_r;
+  std::vector<int> m_wrt;
   const std::vector<double>* m_mesh_t = nullptr;
   const std::vector<double>* m_mesh_h = nullptr;
   bool m_recorded = false;
 };
 
-// Splits the Jacobian of xf over z = (x0 | u) (n x w) into the STM (first n columns) and dxf/du.
+// Splits the Jacobian of xf over z = (x0 | u | p_wrt) (n x w) into the STM (first n columns),
+// dxf/du and dxf/dp.
 inline void store_jacobian(Result& r, const std::vector<double>& jac) {
-  const int n = r.n, m = r.m, w = n + m;
+  const int n = r.n, m = r.m, q = r.q, w = n + m + q;
   r.stm.resize(static_cast<std::size_t>(n) * n);
   r.dxf_du.resize(static_cast<std::size_t>(n) * m);
+  r.dxf_dp.resize(static_cast<std::size_t>(n) * q);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) r.stm[i * n + j] = jac[i * w + j];
     for (int j = 0; j < m; ++j) r.dxf_du[i * m + j] = jac[i * w + n + j];
+    for (int j = 0; j < q; ++j) r.dxf_dp[i * q + j] = jac[i * w + n + m + j];
   }
 }
 
-// The STT (the x0 block) out of the Hessian of xf over the first w2 >= n inputs (n x w2 x w2).
+// The inputs whose second derivatives a backend should form: all of z = (x0 | u | p_wrt) when
+// there are controls or wrt parameters (Result::d2xf_dz2), else the state's.
+inline int second_order_inputs(const Result& r) { return r.n + r.m + r.q; }
+
+// The STT (the x0 block) out of the Hessian of xf over the first w2 >= n inputs (n x w2 x w2), and
+// d2xf_dz2 when the Hessian covers all of z and there is more than x0 in it.
 inline void store_hessian(Result& r, const std::vector<double>& hess, int w2) {
   const int n = r.n;
+  if (w2 == r.n + r.m + r.q && w2 > n) r.d2xf_dz2.assign(hess.begin(), hess.begin() + static_cast<long>(n) * w2 * w2);
   r.stt.resize(static_cast<std::size_t>(n) * n * n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)

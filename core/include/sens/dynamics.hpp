@@ -29,6 +29,14 @@ class Dynamics {
   [[nodiscard]] virtual int control_dim() const = 0;
   [[nodiscard]] virtual StateLayout layout() const = 0;
 
+  // Names and units of the state and control components, as the model declares them
+  // (state_names / state_units / control_names / control_units); "x0", "x1", ... ("u0", ...) and ""
+  // for those it does not name.
+  [[nodiscard]] virtual std::string state_name(int i) const = 0;
+  [[nodiscard]] virtual std::string state_unit(int i) const = 0;
+  [[nodiscard]] virtual std::string control_name(int j) const = 0;
+  [[nodiscard]] virtual std::string control_unit(int j) const = 0;
+
   // Named parameters with their defaults and accepted ranges; p of rhs() holds their values in
   // this order.
   [[nodiscard]] virtual std::span<const ParamSpec> parameter_specs() const = 0;
@@ -44,6 +52,15 @@ class Dynamics {
 #define SENS_DECLARE_RHS(S) virtual void rhs(double t, const S* x, const S* u, const double* p, S* dxdt) const = 0;
   SENS_FOR_EACH_SCALAR(SENS_DECLARE_RHS)
 #undef SENS_DECLARE_RHS
+
+  // The same with the parameters in the scalar S, for derivatives with respect to them. When
+  // parameter_derivatives() is false the model takes its parameters as double only, and these
+  // evaluate f at the value parts of p (derivatives with respect to p then come out zero: the
+  // engine refuses Problem::wrt for such a model instead).
+  [[nodiscard]] virtual bool parameter_derivatives() const = 0;
+#define SENS_DECLARE_RHS_P(S) virtual void rhs(double t, const S* x, const S* u, const S* p, S* dxdt) const = 0;
+  SENS_FOR_EACH_DERIVATIVE_SCALAR(SENS_DECLARE_RHS_P)
+#undef SENS_DECLARE_RHS_P
 
   // Optional outputs y = g(t, x, u; p) a model may define beside its dynamics (the shuttle's
   // heating rate), for path constraints in optimal control; output_dim() == 0 when there are none.

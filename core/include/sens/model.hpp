@@ -66,3 +66,8 @@ enum class StateLayout {
 };
 
 SENS_END_NAMESPACE
+
+// value(x) for every scalar, found from a model in any namespace: argument-dependent lookup finds
+// the overloads for the sens scalars, and this declaration the one for double (which ADL cannot
+// find: double has no namespace).
+using ::sens::value;

@@ -1,64 +1,182 @@
 // sens: the model adapter. Turns one templated model struct (see model.hpp) into the abstract
 // Dynamics for every scalar of the closed family, from that single source.
+//
+// What a model is (the concept sens::Model): a struct with
+//   static constexpr const char* name;            required
+//   static constexpr int state_dim;               required, >= 1
+//   template <class T> static void rhs(double t, const T* x, const T* u, const double* p, T* dxdt);
+//                                                 required; or template <class T, class P> with
+//                                                 const P* p, which also gives derivatives with
+//                                                 respect to the parameters (P = T then)
+// and optionally description, control_dim (0), param_count + params (none), layout (generic),
+// state_names / state_units (state_dim entries), control_names / control_units, and outputs
+// (output_dim, output_names, outputs<T>(t, x, u, p, y)). A struct that misses a required member
+// fails to compile with one static_assert naming it.
 #pragma once
 
 #include <array>
 #include <concepts>
 #include <sens/dynamics.hpp>
 #include <span>
+#include <string>
 #include <string_view>
 
 SENS_BEGIN_NAMESPACE
 
 namespace detail {
+
 template <class M>
-concept ModelConcept = requires {
+concept ModelHasName = requires {
   { M::name } -> std::convertible_to<const char*>;
-  { M::description } -> std::convertible_to<const char*>;
+};
+template <class M>
+concept ModelHasStateDim = requires {
   { M::state_dim } -> std::convertible_to<int>;
-  { M::control_dim } -> std::convertible_to<int>;
-  { M::param_count } -> std::convertible_to<int>;
-  M::params;
-  { M::layout } -> std::convertible_to<StateLayout>;
+};
+template <class M>
+concept ModelHasRhs = requires(const double* x, const double* p, double* dxdt) {
+  M::template rhs<double>(0.0, x, x, p, dxdt);
+};
+template <class M, class S>
+concept ModelTakesScalarParameters = requires(const S* x, const S* p, S* dxdt) {
+  M::template rhs<S>(0.0, x, x, p, dxdt);
 };
 template <class M>
 concept ModelWithOutputs = requires {
   { M::output_dim } -> std::convertible_to<int>;
   M::output_names;
 };
-}  // namespace detail
 
+// The model's optional members, with their defaults.
 template <class M>
-requires detail::ModelConcept<M>
-class ModelDynamics final : public Dynamics {
-  static_assert(M::state_dim >= 1, "a model needs at least one state component");
-  static_assert(M::control_dim >= 0, "control_dim must not be negative");
-
- public:
-  // `source` is the model header's text and `type_name` its qualified C++ name, for NVRTC.
-  explicit ModelDynamics(std::string_view source = {}, std::string_view type_name = {})
-      : m_source(source), m_type_name(type_name) {}
-
-  std::string_view name() const override { return M::name; }
-  int state_dim() const override { return M::state_dim; }
-  int control_dim() const override { return M::control_dim; }
-  StateLayout layout() const override { return M::layout; }
-  std::span<const ParamSpec> parameter_specs() const override {
-    if constexpr (M::param_count > 0) {
-      return {M::params, static_cast<std::size_t>(M::param_count)};
+struct ModelTraits {
+  static constexpr const char* description() {
+    if constexpr (requires { M::description; })
+      return M::description;
+    else
+      return "";
+  }
+  static constexpr int control_dim() {
+    if constexpr (requires { M::control_dim; })
+      return M::control_dim;
+    else
+      return 0;
+  }
+  static constexpr int param_count() {
+    if constexpr (requires { M::param_count; })
+      return M::param_count;
+    else if constexpr (requires { M::params; })
+      return static_cast<int>(sizeof(M::params) / sizeof(M::params[0]));
+    else
+      return 0;
+  }
+  static constexpr StateLayout layout() {
+    if constexpr (requires { M::layout; })
+      return M::layout;
+    else
+      return StateLayout::generic;
+  }
+  static std::span<const ParamSpec> params() {
+    if constexpr (requires { M::params; }) {
+      return {M::params, static_cast<std::size_t>(param_count())};
     } else {
       return {};
     }
   }
+  static std::string state_name(int i) {
+    if constexpr (requires { M::state_names[0]; }) return M::state_names[i];
+    std::string s = "x";  // (built in two steps: GCC 12's -Wrestrict misfires on "x" + to_string)
+    s += std::to_string(i);
+    return s;
+  }
+  static std::string state_unit(int i) {
+    if constexpr (requires { M::state_units[0]; }) return M::state_units[i];
+    (void)i;
+    return "";
+  }
+  static std::string control_name(int j) {
+    if constexpr (requires { M::control_names[0]; }) return M::control_names[j];
+    std::string s = "u";
+    s += std::to_string(j);
+    return s;
+  }
+  static std::string control_unit(int j) {
+    if constexpr (requires { M::control_units[0]; }) return M::control_units[j];
+    (void)j;
+    return "";
+  }
+};
+
+}  // namespace detail
+
+// What a model struct must provide (see the top of this file).
+template <class M>
+concept Model = detail::ModelHasName<M> && detail::ModelHasStateDim<M> && detail::ModelHasRhs<M>;
+
+template <class M>
+class ModelDynamics final : public Dynamics {
+  static_assert(detail::ModelHasName<M>,
+                "a sens model needs a name: static constexpr const char* name = \"my_model\";");
+  static_assert(detail::ModelHasStateDim<M>, "a sens model needs its dimension: static constexpr int state_dim = N;");
+  static_assert(detail::ModelHasRhs<M>,
+                "a sens model needs its right-hand side: template <class T> SENS_HD static void rhs(double t, const "
+                "T* x, const T* u, const double* p, T* dxdt) (or template <class T, class P> with const P* p)");
+  using traits = detail::ModelTraits<M>;
+
+ public:
+  static constexpr int n = [] {
+    if constexpr (detail::ModelHasStateDim<M>)
+      return static_cast<int>(M::state_dim);
+    else
+      return 1;
+  }();
+  static constexpr int m = traits::control_dim();
+  static constexpr int q = traits::param_count();
+  static_assert(n >= 1, "a sens model needs at least one state component (state_dim >= 1)");
+  static_assert(m >= 0, "control_dim must not be negative");
+  static_assert(q >= 0, "param_count must not be negative");
+
+  // `source` is the model header's text and `type_name` its qualified C++ name, for NVRTC.
+  explicit ModelDynamics(std::string_view source = {}, std::string_view type_name = {})
+      : m_source(source), m_type_name(type_name) {}
+
+  std::string_view name() const override {
+    if constexpr (detail::ModelHasName<M>)
+      return M::name;
+    else
+      return "";
+  }
+  int state_dim() const override { return n; }
+  int control_dim() const override { return m; }
+  StateLayout layout() const override { return traits::layout(); }
+  std::string state_name(int i) const override { return traits::state_name(i); }
+  std::string state_unit(int i) const override { return traits::state_unit(i); }
+  std::string control_name(int j) const override { return traits::control_name(j); }
+  std::string control_unit(int j) const override { return traits::control_unit(j); }
+  std::span<const ParamSpec> parameter_specs() const override { return traits::params(); }
   std::string_view device_source() const override { return m_source; }
   std::string_view device_type_name() const override { return m_type_name; }
 
 #define SENS_DEFINE_RHS(S)                                                              \
   void rhs(double t, const S* x, const S* u, const double* p, S* dxdt) const override { \
-    M::template rhs<S>(t, x, u, p, dxdt);                                               \
+    if constexpr (detail::ModelHasRhs<M>) M::template rhs<S>(t, x, u, p, dxdt);         \
   }
   SENS_FOR_EACH_SCALAR(SENS_DEFINE_RHS)
 #undef SENS_DEFINE_RHS
+
+  bool parameter_derivatives() const override { return detail::ModelTakesScalarParameters<M, Dual<1>>; }
+#define SENS_DEFINE_RHS_P(S)                                                       \
+  void rhs(double t, const S* x, const S* u, const S* p, S* dxdt) const override { \
+    if constexpr (detail::ModelTakesScalarParameters<M, S>) {                      \
+      M::template rhs<S>(t, x, u, p, dxdt);                                        \
+    } else if constexpr (detail::ModelHasRhs<M>) {                                 \
+      std::array<double, (q > 0 ? q : 1)> pv{};                                    \
+      for (int i = 0; i < q; ++i) pv[i] = value(p[i]);                             \
+      M::template rhs<S>(t, x, u, pv.data(), dxdt);                                \
+    }                                                                              \
+  }
+  SENS_FOR_EACH_DERIVATIVE_SCALAR(SENS_DEFINE_RHS_P)
+#undef SENS_DEFINE_RHS_P
 
   int output_dim() const override {
     if constexpr (detail::ModelWithOutputs<M>)

@@ -29,9 +29,10 @@ class Monitor {
 };
 
 struct Problem {
-  std::vector<double> x0;      // initial state, Dynamics::state_dim() values
-  std::vector<double> u;       // controls held constant over the propagation, control_dim() values
-  std::vector<double> params;  // model parameters in the order of parameter_specs(); empty: the defaults
+  std::vector<double> x0;        // initial state, Dynamics::state_dim() values
+  std::vector<double> u;         // controls held constant over the propagation, control_dim() values
+  std::vector<double> params;    // model parameters in the order of parameter_specs(); empty: the defaults
+  std::vector<std::string> wrt;  // parameters (by name) to differentiate with respect to: Result::dxf_dp
   double t0 = 0.0;
   double tf = 0.0;                             // tf < t0 propagates backwards; tf == t0 returns x0 and identities
   int order = 1;                               // 0: state only, 1: + STM (and dxf/du), 2: + STT
@@ -46,6 +47,9 @@ struct Problem {
 // value outside the parameter's range.
 void set_parameter(Problem& problem, const Dynamics& dynamics, std::string_view name, double value);
 
+// The positions in parameter_specs() of problem.wrt's names; Error(not_found) for an unknown name.
+[[nodiscard]] std::vector<int> wrt_indices(const Dynamics& dynamics, const Problem& problem);
+
 // The parameter values a propagation of `problem` uses: problem.params, or the model's defaults
 // when it is empty.
 [[nodiscard]] std::vector<double> parameter_values(const Dynamics& dynamics, const Problem& problem);
@@ -53,12 +57,18 @@ void set_parameter(Problem& problem, const Dynamics& dynamics, std::string_view 
 struct Result {
   int n = 0;  // state dimension
   int m = 0;  // control dimension
+  int q = 0;  // parameters differentiated with respect to (Problem::wrt, in that order)
   int order = 0;
   double t0 = 0.0, tf = 0.0;
   std::vector<double> xf;      // n
   std::vector<double> stm;     // n*n, row-major: stm[i*n + j] = d xf_i / d x0_j
   std::vector<double> stt;     // n*n*n: stt[i*n*n + j*n + k] = d2 xf_i / dx0_j dx0_k
   std::vector<double> dxf_du;  // n*m: dxf_du[i*m + j] = d xf_i / d u_j (order >= 1, m > 0)
+  std::vector<double> dxf_dp;  // n*q: dxf_dp[i*q + j] = d xf_i / d p_wrt[j] (order >= 1, q > 0)
+  // Order 2 with controls or wrt (m + q > 0): the second derivatives over the whole input vector
+  // z = (x0, u, p_wrt), w = n + m + q: d2xf_dz2[(i*w + j)*w + k] = d2 xf_i / dz_j dz_k. Its x0 block
+  // is stt.
+  std::vector<double> d2xf_dz2;
   long steps = 0;
   long rejected_steps = 0;
   long rhs_evaluations = 0;            // evaluations of f in the backend's scalar type

@@ -20,26 +20,29 @@
 static_assert(SENS_MAX_WIDTH == 8, "SENS_FOR_EACH_SCALAR lists widths 1..8; update it with SENS_MAX_WIDTH");
 
 // clang-format off
+// The scalars that carry derivatives (every member of the family but double).
+#define SENS_FOR_EACH_DERIVATIVE_SCALAR(X) \
+  X(std::complex<double>)                  \
+  X(::sens::HyperPair)                     \
+  X(::sens::Dual<1>)                       \
+  X(::sens::Dual<2>)                       \
+  X(::sens::Dual<3>)                       \
+  X(::sens::Dual<4>)                       \
+  X(::sens::Dual<5>)                       \
+  X(::sens::Dual<6>)                       \
+  X(::sens::Dual<7>)                       \
+  X(::sens::Dual<8>)                       \
+  X(::sens::HyperDual<1>)                  \
+  X(::sens::HyperDual<2>)                  \
+  X(::sens::HyperDual<3>)                  \
+  X(::sens::HyperDual<4>)                  \
+  X(::sens::HyperDual<5>)                  \
+  X(::sens::HyperDual<6>)                  \
+  X(::sens::HyperDual<7>)                  \
+  X(::sens::HyperDual<8>)
 #define SENS_FOR_EACH_SCALAR(X) \
   X(double)                     \
-  X(std::complex<double>)       \
-  X(::sens::HyperPair)          \
-  X(::sens::Dual<1>)            \
-  X(::sens::Dual<2>)            \
-  X(::sens::Dual<3>)            \
-  X(::sens::Dual<4>)            \
-  X(::sens::Dual<5>)            \
-  X(::sens::Dual<6>)            \
-  X(::sens::Dual<7>)            \
-  X(::sens::Dual<8>)            \
-  X(::sens::HyperDual<1>)       \
-  X(::sens::HyperDual<2>)       \
-  X(::sens::HyperDual<3>)       \
-  X(::sens::HyperDual<4>)       \
-  X(::sens::HyperDual<5>)       \
-  X(::sens::HyperDual<6>)       \
-  X(::sens::HyperDual<7>)       \
-  X(::sens::HyperDual<8>)
+  SENS_FOR_EACH_DERIVATIVE_SCALAR(X)
 // clang-format on
 
 SENS_BEGIN_NAMESPACE

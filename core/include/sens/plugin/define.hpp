@@ -43,9 +43,11 @@ void* guarded_create(Make&& make, char* error, std::size_t error_size) noexcept 
   }                                                                                                                  \
   void sens_plugin_destroy(void* object) { delete static_cast<::sens::Dynamics*>(object); }                          \
   }                                                                                                                  \
-  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v sens_plugin_entry = {                                      \
-      SENS_ABI_VERSION, SENS_PLUGIN_MODEL,   ModelType::name,     ModelType::description,                            \
-      SENS_BUILD_INFO,  &sens_plugin_create, &sens_plugin_destroy};
+  extern "C" SENS_PLUGIN_EXPORT const sens_plugin_entry_v                                                            \
+      sens_plugin_entry = {SENS_ABI_VERSION,    SENS_PLUGIN_MODEL,                                                   \
+                           ModelType::name,     ::sens::detail::ModelTraits<ModelType>::description(),               \
+                           SENS_BUILD_INFO,     &sens_plugin_create,                                                 \
+                           &sens_plugin_destroy};
 
 #define SENS_DEFINE_BACKEND_PLUGIN(backend_namespace)                                                          \
   namespace {                                                                                                  \

@@ -97,6 +97,16 @@ struct Dual {
   // T(2.0) on purpose and never turns into a dual number silently.
   SENS_HD constexpr explicit Dual(double value) : v(value), d{} {}
 
+  // Assigning a plain double makes a constant (so that `dxdt[i] = 0.0;` works in a model); only the
+  // implicit conversion in expressions is refused.
+  SENS_HD constexpr Dual& operator=(double value) {
+    v = value;
+    for (int j = 0; j < N; ++j) d[j] = 0.0;
+    return *this;
+  }
+  SENS_HD constexpr Dual(const Dual&) = default;
+  SENS_HD constexpr Dual& operator=(const Dual&) = default;
+
   // The independent variable number j: value `value`, d[j] = 1.
   SENS_HD static constexpr Dual variable(double value, int j) {
     Dual r(value);

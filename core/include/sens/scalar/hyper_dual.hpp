@@ -57,6 +57,16 @@ struct HyperDual {
   // A constant: gradient and Hessian zero. Explicit, as for Dual.
   SENS_HD constexpr explicit HyperDual(double value) : v(value), g{}, h{} {}
 
+  // Assigning a plain double makes a constant (as for Dual).
+  SENS_HD constexpr HyperDual& operator=(double value) {
+    v = value;
+    for (int j = 0; j < N; ++j) g[j] = 0.0;
+    for (int i = 0; i < hess_size; ++i) h[i] = 0.0;
+    return *this;
+  }
+  SENS_HD constexpr HyperDual(const HyperDual&) = default;
+  SENS_HD constexpr HyperDual& operator=(const HyperDual&) = default;
+
   // The independent variable number j: value `value`, g[j] = 1, Hessian zero.
   SENS_HD static constexpr HyperDual variable(double value, int j) {
     HyperDual r(value);

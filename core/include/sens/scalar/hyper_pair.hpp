@@ -34,6 +34,15 @@ struct HyperPair {
   // A constant. Explicit, as for Dual.
   SENS_HD constexpr explicit HyperPair(double value) : v(value), e1(0.0), e2(0.0), e12(0.0) {}
 
+  // Assigning a plain double makes a constant (as for Dual).
+  SENS_HD constexpr HyperPair& operator=(double value) {
+    v = value;
+    e1 = e2 = e12 = 0.0;
+    return *this;
+  }
+  SENS_HD constexpr HyperPair(const HyperPair&) = default;
+  SENS_HD constexpr HyperPair& operator=(const HyperPair&) = default;
+
   SENS_HD constexpr HyperPair(double value, double eps1, double eps2, double eps12)
       : v(value), e1(eps1), e2(eps2), e12(eps12) {}
 

@@ -37,9 +37,10 @@ struct Cr3bp {
                                                      ParamRange{0.0, 0.5, true, false}}};
   static constexpr StateLayout layout = StateLayout::generic;
 
-  template <class T>
-  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const double* p, T* dxdt) {
-    const double mu = p[0];
+  // P is double, or the scalar T itself when the derivatives with respect to mu are asked for.
+  template <class T, class P>
+  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const P* p, T* dxdt) {
+    const P mu = p[0];
     const T dx1 = x[0] + mu;          // from the larger primary
     const T dx2 = x[0] - (1.0 - mu);  // from the smaller primary
     const T yz2 = x[1] * x[1] + x[2] * x[2];

@@ -39,9 +39,10 @@ struct OrbitRaising {
       {"mu", 1.0, "LU^3/TU^2", "gravitational parameter of the central body", positive}};
   static constexpr StateLayout layout = StateLayout::generic;
 
-  template <class T>
-  SENS_HD static void rhs(double /*t*/, const T* x, const T* u, const double* p, T* dxdt) {
-    const double thrust = p[0], mu = p[1];
+  // P is double, or the scalar T itself when derivatives with respect to parameters are asked for.
+  template <class T, class P>
+  SENS_HD static void rhs(double /*t*/, const T* x, const T* u, const P* p, T* dxdt) {
+    const P thrust = p[0], mu = p[1];
     const T& r = x[0];
     const T& vr = x[2];
     const T& vt = x[3];

@@ -107,8 +107,9 @@ struct ShuttleReentry {
       {"h_r", 23800.0, "ft", "density scale height (Betts Ex. 6.1)", positive}};
   static constexpr StateLayout layout = StateLayout::generic;
 
-  template <class T>
-  SENS_HD static void rhs(double /*t*/, const T* x, const T* u, const double* p, T* dxdt) {
+  // P is double, or the scalar T itself when derivatives with respect to parameters are asked for.
+  template <class T, class P>
+  SENS_HD static void rhs(double /*t*/, const T* x, const T* u, const P* p, T* dxdt) {
     const T& h = x[0];
     const T& theta = x[2];
     const T& v = x[3];
@@ -118,7 +119,7 @@ struct ShuttleReentry {
     const T& beta = u[1];
 
     const double deg_per_rad = 57.29577951308232;  // 180 / pi
-    const double mass = p[p_weight] / p[p_g0];
+    const P mass = p[p_weight] / p[p_g0];
     const T r = h + p[p_re];
     const T g = p[p_mu] / (r * r);
     const T rho = p[p_rho0] * exp(-h / p[p_hr]);
@@ -143,8 +144,8 @@ struct ShuttleReentry {
   }
 
   // Heating rate q = q_a q_r [BTU/ft^2/s] at state x and controls u (Betts Ex. 6.1).
-  template <class T>
-  SENS_HD static T heating_rate(const T* x, const T* u, const double* p) {
+  template <class T, class P>
+  SENS_HD static T heating_rate(const T* x, const T* u, const P* p) {
     const T& h = x[0];
     const T& v = x[3];
     const double deg_per_rad = 57.29577951308232;  // 180 / pi
@@ -158,8 +159,8 @@ struct ShuttleReentry {
   // The model's outputs (sens/model.hpp): the heating rate, for the path constraint q <= q_max.
   static constexpr int output_dim = 1;
   static constexpr const char* output_names[output_dim] = {"heating_rate"};
-  template <class T>
-  SENS_HD static void outputs(double /*t*/, const T* x, const T* u, const double* p, T* y) {
+  template <class T, class P>
+  SENS_HD static void outputs(double /*t*/, const T* x, const T* u, const P* p, T* y) {
     y[0] = heating_rate(x, u, p);
   }
 };

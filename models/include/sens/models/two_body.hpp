@@ -21,8 +21,9 @@ struct TwoBody {
       {"mu", 398600.4418, "km^3/s^2", "gravitational parameter GM of the central body", positive}};
   static constexpr StateLayout layout = StateLayout::cartesian_mu;
 
-  template <class T>
-  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const double* p, T* dxdt) {
+  // P is double, or the scalar T itself when the derivatives with respect to mu are asked for.
+  template <class T, class P>
+  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const P* p, T* dxdt) {
     const T r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
     const T r = sqrt(r2);
     const T k = -p[0] / (r2 * r);  // -mu / |r|^3

@@ -39,9 +39,10 @@ struct TwoBodyJ2 {
       {"radius", 6378.137, "km", "reference (equatorial) radius R of the J2 term", positive}};
   static constexpr StateLayout layout = StateLayout::cartesian_mu;
 
-  template <class T>
-  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const double* p, T* dxdt) {
-    const double mu = p[0], j2 = p[1], re = p[2];
+  // P is double, or the scalar T itself when derivatives with respect to parameters are asked for.
+  template <class T, class P>
+  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const P* p, T* dxdt) {
+    const P mu = p[0], j2 = p[1], re = p[2];
     const T r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
     const T r = sqrt(r2);
     const T kepler = -mu / (r2 * r);        // -mu / |r|^3
