@@ -1,11 +1,17 @@
-# The seed's per-step algorithm: the shared host/device maths (stepwise), the `parallel` backend
-# (CPU threads) and, when CUDA is available, the `cuda` backend (NVRTC kernels at run time).
+# The seed's per-step algorithm: the shared host/device maths (stepwise), the driver both backends
+# run on (stepwise_driver), the `parallel` backend (CPU threads) and, when CUDA is available, the
+# `cuda` backend (NVRTC kernels at run time).
 # Included from backends/CMakeLists.txt, after sens_add_backend is defined.
 
 # Header-only, NVRTC-safe per-step maths shared by both backends and the tests.
 add_library(sens_stepwise INTERFACE)
 target_include_directories(sens_stepwise INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/stepwise/include)
 target_link_libraries(sens_stepwise INTERFACE sens_core)
+
+# The driver both backends run on: the state integration, the sub-trajectory hand-offs, progress,
+# failures and the result (host only); each backend adds its executor.
+add_library(sens_stepwise_driver STATIC stepwise/src/stepwise_driver.cpp)
+target_link_libraries(sens_stepwise_driver PUBLIC sens_stepwise sens_core PRIVATE sens_flags)
 
 sens_add_backend(parallel SOURCES parallel/src/parallel.cpp LIBRARIES sens_stepwise Threads::Threads)
 target_link_libraries(sens_backend_impl_parallel PUBLIC sens_stepwise)

@@ -1,6 +1,7 @@
 // sens: host-side pieces of the per-step algorithm (backends `parallel`, `cuda`, and the tests):
 // the model's rhs through sens::Dynamics as the template callable of stepwise.hpp, per-step maps
-// of recorded steps on the CPU, and a balanced-tree reducer that consumes maps in time order.
+// of recorded steps on the CPU, a balanced-tree reducer that consumes maps in time order, and the
+// Result of an extended map. The driver both backends run on is stepwise_driver.hpp.
 #pragma once
 
 #include <cstddef>
