@@ -13,7 +13,10 @@ target_link_libraries(sens_stepwise INTERFACE sens_core)
 add_library(sens_stepwise_driver STATIC stepwise/src/stepwise_driver.cpp)
 target_link_libraries(sens_stepwise_driver PUBLIC sens_stepwise sens_core PRIVATE sens_flags)
 
-sens_add_backend(parallel SOURCES parallel/src/parallel.cpp LIBRARIES sens_stepwise Threads::Threads)
+sens_add_backend(parallel
+                 SOURCES parallel/src/parallel.cpp parallel/src/pipeline.cpp parallel/src/step_work.cpp
+                         parallel/src/thread_pool.cpp
+                 LIBRARIES sens_stepwise_driver Threads::Threads)
 target_link_libraries(sens_backend_impl_parallel PUBLIC sens_stepwise)
 
 if(SENS_HAVE_CUDA)
