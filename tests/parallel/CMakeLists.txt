@@ -1,6 +1,6 @@
 # Tests of the seed's per-step algorithm: `parallel` (always) and `cuda` (when CUDA is available;
 # its GPU tests skip with a message where no device is present).
-sens_add_test(test_parallel SOURCES test_parallel.cpp test_parallel_limits.cpp
+sens_add_test(test_parallel SOURCES test_parallel.cpp test_parallel_limits.cpp test_parallel_wide.cpp
               LIBRARIES sens_backend_impl_parallel sens_backend_impl_variational sens_backend_impl_dual
                         sens_backend_impl_hyperdual sens_stepwise)
 if(SENS_HAVE_CUDA)

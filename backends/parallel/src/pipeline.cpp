@@ -73,13 +73,16 @@ std::exception_ptr Pipeline::abandon() noexcept {
 std::string Pipeline::describe(const stepwise::DriverTimes& times) const {
   std::lock_guard<std::mutex> lock(m_mutex);
   const stepwise::DriverOptions& o = m_cfg.options;
+  const std::string chunk = m_chunk > 0 ? fmt::format(", chunk {}", m_chunk) : std::string();
+  const std::string width = m_cfg.w > SENS_MAX_WIDTH
+                                ? fmt::format(", run-time width {} (blocks of {} directions)", m_cfg.w, SENS_MAX_WIDTH)
+                                : std::string();
   return fmt::format(
-      "parallel: {} threads ({} workers), nsub {}, tail_nsub {}, reduce {}{}; {} sub-trajectories, in flight: peak "
-      "{}, limit {}; hand-offs {:.3f} ms (waits for the workers included), tail after the state integration {:.3f} "
-      "ms",
-      m_cfg.threads, m_cfg.workers, o.nsub, o.tail_nsub, stepwise::reduce_name(o.reduce),
-      m_chunk > 0 ? fmt::format(", chunk {}", m_chunk) : std::string(), times.sub_trajectories, m_peak, m_max_in_flight,
-      times.handoff_ms, times.tail_ms);
+      "parallel: {} threads ({} workers), nsub {}, tail_nsub {}, reduce {}{}{}; {} sub-trajectories, in flight: "
+      "peak {}, limit {}; hand-offs {:.3f} ms (waits for the workers included), tail after the state integration "
+      "{:.3f} ms",
+      m_cfg.threads, m_cfg.workers, o.nsub, o.tail_nsub, stepwise::reduce_name(o.reduce), chunk, width,
+      times.sub_trajectories, m_peak, m_max_in_flight, times.handoff_ms, times.tail_ms);
 }
 
 void Pipeline::cancel_locked() {

@@ -11,7 +11,8 @@ namespace backends::parallel {
 
 namespace {
 
-// The per-step map of one record.
+// The per-step map of one record; W = 0: any width, with heap scratch (one object per call of
+// the work functions, i.e. per sub-trajectory and thread).
 template <int W>
 struct StepMapOf {
   const Dynamics& d;
@@ -21,7 +22,12 @@ struct StepMapOf {
     stepwise::step_map_cpu<W>(d, order, t, h, x, u, p, out);
   }
 };
-template <int W>
+template <>
+struct StepMapOf<0> : stepwise::RuntimeWidthStepMap {
+  using stepwise::RuntimeWidthStepMap::RuntimeWidthStepMap;
+};
+
+template <int W>  // 0: the width at run time
 class Work final : public StepWork {
  public:
   Work(const Dynamics& d, const double* u, const double* p, int order)
@@ -108,6 +114,7 @@ class Work final : public StepWork {
 
 std::unique_ptr<StepWork> make_step_work(const Dynamics& d, const double* u, const double* p, int order) {
   const int w = d.state_dim() + d.control_dim();
+  if (w > SENS_MAX_WIDTH) return std::make_unique<Work<0>>(d, u, p, order);
   return dispatch_width(w, [&](auto width) -> std::unique_ptr<StepWork> {
     return std::make_unique<Work<decltype(width)::value>>(d, u, p, order);
   });

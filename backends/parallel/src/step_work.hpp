@@ -1,8 +1,12 @@
-// sens backend `parallel`: the arithmetic a worker does with one sub-trajectory, at the width of
-// the propagation, a compile-time constant W <= SENS_MAX_WIDTH: step maps on Dual<W> /
-// HyperDual<W> with the scratch on the stack (stepwise::step_map_cpu<W>), products with
-// sens::compose_map_fixed<W>, which vectorises and gives the bits of the GPU's entry functions
-// (tests: Stepwise.FixedWidthComposeIsComposeMapBitForBit).
+// sens backend `parallel`: the arithmetic a worker does with one sub-trajectory, at the width
+// w = n + m of the propagation. Up to SENS_MAX_WIDTH, w is a compile-time constant W: step maps
+// on Dual<W> / HyperDual<W> with the scratch on the stack (stepwise::step_map_cpu<W>), products
+// with sens::compose_map_fixed<W>, which vectorises. Above it, the run-time-width path: each step
+// taken in blocks of SENS_MAX_WIDTH derivative directions (first order) or pairs of half-blocks
+// (second order) on Dual<8> / HyperDual<8> with heap scratch (stepwise::RuntimeWidthStepMap, one
+// per call), products with the generic sens::compose_map. Both products give the bits of the
+// GPU's entry functions (tests: Stepwise.FixedWidthComposeIsComposeMapBitForBit), and a blocked
+// step the bits of one wide evaluation (ParallelWide.*).
 #pragma once
 
 #include <atomic>
@@ -35,7 +39,7 @@ class StepWork {
   virtual void fold(std::vector<double>& acc, std::vector<double>& tmp, const double* maps, long count) const = 0;
 };
 
-// The arithmetic for the model's width n + m; u and p must outlive it.
+// The arithmetic for the model's width n + m (any width >= 1); u and p must outlive it.
 [[nodiscard]] std::unique_ptr<StepWork> make_step_work(const Dynamics& d, const double* u, const double* p, int order);
 
 }  // namespace backends::parallel

@@ -1,7 +1,8 @@
 // sens: host-side pieces of the per-step algorithm (backends `parallel`, `cuda`, and the tests):
 // the model's rhs through sens::Dynamics as the template callable of stepwise.hpp, per-step maps
-// of recorded steps on the CPU, a balanced-tree reducer that consumes maps in time order, and the
-// Result of an extended map. The driver both backends run on is stepwise_driver.hpp.
+// of recorded steps on the CPU (at a fixed width up to SENS_MAX_WIDTH, and at any width), a
+// balanced-tree reducer that consumes maps in time order, and the Result of an extended map. The driver both backends
+// run on is stepwise_driver.hpp.
 #pragma once
 
 #include <cstddef>
@@ -68,6 +69,49 @@ void step_map_cpu(const Dynamics& d, int order, double t, double h, const double
     step_map1<W, W>(f, n, w, t, h, x, u, map_out, x_next);
   }
 }
+
+// Per-step maps of recorded steps at any extended width w, on the CPU: the StepScratch overloads
+// of step_map1/2 with W = SENS_MAX_WIDTH, which seed first-order blocks of SENS_MAX_WIDTH
+// directions, or second-order pairs of half-blocks, when w exceeds it (sens/diff/seeds.hpp: the
+// same bits per direction as one wide evaluation). The scratch lives on the heap, allocated once
+// per object: one object per thread. The run-time-width path of `parallel` (w > SENS_MAX_WIDTH);
+// below that step_map_cpu<W> keeps everything on the stack.
+class RuntimeWidthStepMap {
+ public:
+  RuntimeWidthStepMap(const Dynamics& d, int order)
+      : m_d(d),
+        m_order(order),
+        m_n(d.state_dim()),
+        m_w(d.state_dim() + d.control_dim()),
+        m_d1(order == 2 ? 0 : scratch_size()),
+        m_d2(order == 2 ? scratch_size() : 0) {}
+
+  // The map of the step from (t, x) with size h (map_size(w, order) doubles to map_out) and,
+  // when x_next != nullptr, its value part.
+  void operator()(double t, double h, const double* x, const double* u, const double* p, double* map_out,
+                  double* x_next = nullptr) {
+    DynamicsRhs f{m_d, p};
+    if (m_order == 2) {
+      step_map2<SENS_MAX_WIDTH>(f, m_n, m_w, t, h, x, u, map_out, x_next, carve(m_d2));
+    } else {
+      step_map1<SENS_MAX_WIDTH>(f, m_n, m_w, t, h, x, u, map_out, x_next, carve(m_d1));
+    }
+  }
+
+ private:
+  // x (n), u (m), the 13 stages (13 n), the stage state (n) and the increment (n).
+  [[nodiscard]] std::size_t scratch_size() const { return static_cast<std::size_t>(16 * m_n + (m_w - m_n)); }
+  template <class S>
+  StepScratch<S> carve(std::vector<S>& buf) const {
+    S* b = buf.data();
+    return {b, b + m_n, b + m_w, b + m_w + 13 * m_n, b + m_w + 14 * m_n};
+  }
+
+  const Dynamics& m_d;
+  int m_order, m_n, m_w;
+  std::vector<Dual<SENS_MAX_WIDTH>> m_d1;
+  std::vector<HyperDual<SENS_MAX_WIDTH>> m_d2;
+};
 
 // Balanced pairwise product of maps pushed in time order, with O(log count) storage: a binary
 // counter of partial products (level L holds the product of 2^L consecutive maps). push() merges
