@@ -31,6 +31,7 @@ if(SENS_HAVE_CUDA)
     "sens/diff/seeds.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/diff/seeds.hpp"
     "sens/sensitivity/compose.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/sensitivity/compose.hpp"
     "sens/backends/stepwise.hpp=${CMAKE_CURRENT_SOURCE_DIR}/stepwise/include/sens/backends/stepwise.hpp"
+    "sens/cuda/step_args.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_args.hpp"
     "sens/cuda/step_maps.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_maps.cuh")
   file(GLOB _sens_scalar_headers RELATIVE ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/core/include/sens/scalar/*.hpp)
   foreach(h IN LISTS _sens_scalar_headers)
@@ -55,7 +56,11 @@ if(SENS_HAVE_CUDA)
   file(WRITE "${_out}.tmp" "${_content}")
   configure_file("${_out}.tmp" "${_out}" COPYONLY)
 
-  sens_add_backend(cuda SOURCES cuda/src/cuda.cpp ${_out}
-                   LIBRARIES sens_stepwise CUDA::cudart_static CUDA::nvrtc fmt::fmt)
-  target_include_directories(sens_backend_impl_cuda PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/src)
+  sens_add_backend(cuda
+                   SOURCES cuda/src/cuda.cpp cuda/src/cuda_error.cpp cuda/src/device_state.cpp cuda/src/executor.cpp
+                           cuda/src/launch.cpp cuda/src/nvrtc_compile.cpp cuda/src/test_hooks.cpp ${_out}
+                   LIBRARIES sens_stepwise_driver CUDA::cudart_static CUDA::nvrtc fmt::fmt)
+  # src/ for the embedded headers' table, kernels/ for step_args.hpp (the kernels' argument block).
+  target_include_directories(sens_backend_impl_cuda PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/src
+                                                            ${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels)
 endif()

@@ -3,8 +3,12 @@
 // on every model, sub-trajectory boundaries, 100 revolutions of the seed orbit, and a CPU/GPU diff
 // of the per-step maps on random states.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <sens/backends/cuda.hpp>
 #include <sens/backends/dual.hpp>
@@ -15,6 +19,8 @@
 
 #include "cases.hpp"
 #include "sens_test/owned_backend.hpp"
+#include "sens_test/temp_dir.hpp"
+#include "sens_test/test_model.hpp"
 
 namespace {
 
@@ -71,6 +77,100 @@ TEST(CudaNvrtc, ACompileErrorShowsTheLog) {
     EXPECT_EQ(e.kind(), sens::ErrorKind::device);
     EXPECT_NE(std::string(e.what()).find("NVRTC log"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("this is not"), std::string::npos) << e.what();
+  }
+}
+
+// The kernels take at most SENS_MAX_WIDTH derivative directions: a wider model is refused with
+// Error(unsupported) naming the limit, before any device or compiler is asked (`parallel` takes
+// any width: test_parallel_wide.cpp).
+struct NineStates : sens_test::GenericModel<9> {
+  static constexpr const char* name = "nine_states";
+  static constexpr const char* description = "x' = -x, nine components";
+  template <class T>
+  static void rhs(double, const T* x, const T*, const double*, T* dxdt) {
+    for (int i = 0; i < 9; ++i) dxdt[i] = -x[i];
+  }
+};
+
+TEST(CudaNvrtc, RefusesWidthsAboveTheKernelsLimit) {
+  const sens::ModelDynamics<NineStates> nine("struct NineStates {};", "NineStates");
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  sens::Problem p;
+  p.x0.assign(9, 1.0);
+  p.tf = 1.0;
+  for (int order : {1, 2}) {
+    p.order = order;
+    for (int how = 0; how < 2; ++how) {
+      try {
+        if (how == 0) {
+          (void)sens::backends::cuda::compile_only(nine, order, 90);
+        } else {
+          (void)sens::propagate(nine, cuda, p);
+        }
+        ADD_FAILURE() << "expected Error(unsupported), order " << order;
+      } catch (const sens::Error& e) {
+        EXPECT_EQ(e.kind(), sens::ErrorKind::unsupported) << e.what();
+        EXPECT_NE(std::string(e.what()).find("must be in the [1, 8] range, but model 'nine_states' has 9"),
+                  std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("at most SENS_MAX_WIDTH = 8"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
+// The on-disk module cache: a compile writes one complete cubin under $SENS_CACHE_DIR/cuda
+// (through a temporary file renamed into place: none is left behind), the next compile reads it,
+// a cubin that cannot be written whole is not cached, and a cache folder that cannot be created
+// is skipped, not an error.
+TEST(CudaNvrtc, TheModuleCacheIsWrittenWholeAndRead) {
+  const sens_test::TempDir dir;
+  const char* old = std::getenv("SENS_CACHE_DIR");
+  const std::string saved = old ? old : "";
+  const Case c = all_cases()[0];
+  ::setenv("SENS_CACHE_DIR", dir.path().c_str(), 1);
+  const long size = sens::backends::cuda::compile_only(*c.dynamics, 1, 90);
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "cuda")) files.push_back(e.path().filename());
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].size(), 16 + 6) << files[0];  // <64-bit hash in hex>.cubin
+  EXPECT_EQ(files[0].substr(16), ".cubin");
+  EXPECT_EQ(static_cast<long>(std::filesystem::file_size(dir / "cuda" / files[0])), size);
+  EXPECT_EQ(sens::backends::cuda::compile_only(*c.dynamics, 1, 90), size);  // from the cache
+  // A cubin that cannot be written whole (files limited to 4 KB, as on a full disk) leaves no
+  // entry behind: a truncated one would be read back as the module from then on.
+  const sens_test::TempDir small;
+  ::setenv("SENS_CACHE_DIR", small.path().c_str(), 1);
+  {
+    struct sigaction ignore {
+    }, previous{};
+    ignore.sa_handler = SIG_IGN;
+    ::sigaction(SIGXFSZ, &ignore, &previous);  // write() then fails with EFBIG instead of a signal
+    rlimit lim{}, saved_lim{};
+    ::getrlimit(RLIMIT_FSIZE, &saved_lim);
+    lim = saved_lim;
+    lim.rlim_cur = 4096;
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    long limited = 0;
+    try {
+      limited = sens::backends::cuda::compile_only(*c.dynamics, 1, 90);
+    } catch (...) {
+      ::setrlimit(RLIMIT_FSIZE, &saved_lim);
+      throw;
+    }
+    ::setrlimit(RLIMIT_FSIZE, &saved_lim);
+    ::sigaction(SIGXFSZ, &previous, nullptr);
+    EXPECT_EQ(limited, size);
+    EXPECT_EQ(small.entries(), std::vector<std::string>{"cuda"});
+    EXPECT_TRUE(std::filesystem::is_empty(small / "cuda")) << "a partial cubin was left in the cache";
+  }
+  std::ofstream(dir / "not_a_folder").put('x');  // a file where the cache folder would be
+  ::setenv("SENS_CACHE_DIR", (dir / "not_a_folder").c_str(), 1);
+  EXPECT_EQ(sens::backends::cuda::compile_only(*c.dynamics, 1, 90), size);
+  if (old) {
+    ::setenv("SENS_CACHE_DIR", saved.c_str(), 1);
+  } else {
+    ::unsetenv("SENS_CACHE_DIR");
   }
 }
 

@@ -1,6 +1,6 @@
 // sens backend `cuda`: the kernels, compiled at run time by NVRTC (never by the host compiler).
 //
-// The host (backends/cuda/src/cuda.cpp) prepends, before including this file:
+// The host (backends/cuda/src/nvrtc_compile.cpp) prepends, before including this file:
 //   #define SENS_CUDA_ORDER 1 | 2     the sensitivity order
 //   #define SENS_CUDA_N  n            state dimension of the model
 //   #define SENS_CUDA_W  n + m        extended dimension (controls held constant)
@@ -21,15 +21,15 @@
 // IEEE double throughout: the host compiles this with --fmad=false and without fast-math, so the
 // value parts equal the CPU's state integration bit for bit.
 #include <sens/backends/stepwise.hpp>
+#include <sens/cuda/step_args.hpp>
 
-#ifndef SENS_CUDA_MAX_PARAMS
-#define SENS_CUDA_MAX_PARAMS 32
-#endif
+using SensStepArgs = sens::cuda_kernels::StepArgs;
 
 static_assert(SensModel::state_dim == SENS_CUDA_N, "model state dimension differs from the host's");
 static_assert(SensModel::state_dim + SensModel::control_dim == SENS_CUDA_W,
               "model control dimension differs from the host's");
-static_assert(SensModel::param_count <= SENS_CUDA_MAX_PARAMS, "too many model parameters for the cuda backend");
+static_assert(SensModel::param_count <= sens::cuda_kernels::max_params,
+              "too many model parameters for the cuda backend");
 
 struct SensDeviceRhs {
   const double* p;
@@ -37,16 +37,6 @@ struct SensDeviceRhs {
   __device__ void operator()(double t, const T* x, const T* u, T* dxdt) const {
     SensModel::template rhs<T>(t, x, u, p, dxdt);
   }
-};
-
-// Kernel arguments, passed by value. Records are (t_j, h_j, x_j[0..n)) back to back.
-struct SensStepArgs {
-  long long count;
-  const double* records;
-  double* maps;    // count * map_size
-  double* x_next;  // count * n, or nullptr
-  double p[SENS_CUDA_MAX_PARAMS];
-  double u[SENS_MAX_WIDTH];
 };
 
 constexpr int sens_map_size = sens::map_size(SENS_CUDA_W, SENS_CUDA_ORDER);

@@ -69,8 +69,8 @@ class Recorder {
   }
 
   bool operator()(double tj, double hj, const double* xj, const double* /*x_next*/) {
-    if (m_filled == m_capacity) {
-      m_capacity *= 2;
+    if (m_filled == m_capacity) {  // grow towards nsub (beyond only where a hand-off waits for its granule)
+      m_capacity = std::max(m_filled + 1, std::min(2 * m_capacity, m_rule.nsub));
       m_buf = m_ex.records(m_capacity);
     }
     double* q = m_buf + m_filled * (m_n + 2);

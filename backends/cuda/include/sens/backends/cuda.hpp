@@ -1,12 +1,13 @@
 // sens backend `cuda`: the GPU paper's heterogeneous CPU + GPU algorithm (Arora, Russell, Vuduc).
 //
-// The calling thread integrates the state alone with adaptive RK8(7)13M, writing the mesh
-// (t_j, h_j, x_j) straight into pinned host buffers of `nsub` steps (`tail_nsub` near the end).
-// Each full sub-trajectory is copied to the GPU on its own stream and processed there while the
-// CPU integrates the next one: one thread per step re-takes the step on dual / hyper-dual numbers
-// from (I, 0) (the variational equations of that one step, stepwise.hpp). The maps are then
-// reduced with the chain rule (the paper's Eq. 4, 5; sens/sensitivity/compose.hpp) in one of three
-// ways (option reduce):
+// The stepwise driver (sens/backends/stepwise_driver.hpp, shared with `parallel`) integrates the
+// state alone on the calling thread with adaptive RK8(7)13M, writing the mesh (t_j, h_j, x_j)
+// straight into pinned host buffers of `nsub` steps (`tail_nsub` near the end); this backend's
+// executor (src/executor.hpp) copies each full sub-trajectory to the GPU on its own stream, where
+// it is processed while the CPU integrates the next one: one thread per step re-takes the step on
+// dual / hyper-dual numbers from (I, 0) (the variational equations of that one step,
+// stepwise.hpp). The maps are then reduced with the chain rule (the paper's Eq. 4, 5;
+// sens/sensitivity/compose.hpp) in one of three ways (option reduce):
 //   chunked (default): one block per chunk of `chunk` steps folds them in time order, then one
 //     block folds the chunk maps in time order into a running product that crosses
 //     sub-trajectories (ordered by events); the same arithmetic as `parallel`, bit for bit;
@@ -20,12 +21,15 @@
 // --fmad=false, for the device's architecture; the module is cached on disk ($SENS_CACHE_DIR, else
 // $XDG_CACHE_HOME/sens/cuda, else ~/.cache/sens/cuda) keyed by a hash of the sources and options,
 // and in memory for the life of the process. So any model plugin pairs with `cuda` at run time.
+// The kernels take state plus controls up to SENS_MAX_WIDTH (8); a wider model is refused with
+// Error(unsupported) (`parallel` takes any width).
 //
 // Options: nsub (steps per sub-trajectory; default 30720/scale, scale 4 for order 1 and 2 for
 // order 2, as in the paper; a multiple of 16), tail_nsub, block (threads per block, 256), streams
 // (3), reduce (chunked | sequential | tree), chunk (16), device (CUDA device index, 0).
 //
-// This header exposes no CUDA type; only src/ includes the CUDA runtime and NVRTC.
+// This header exposes no CUDA type; only the files of src/ include the CUDA runtime and NVRTC
+// (src/cuda.cpp lists them).
 #pragma once
 
 #include <memory>
