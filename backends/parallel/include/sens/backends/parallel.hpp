@@ -16,6 +16,8 @@
 //     "Accuracy").
 // The result is the STM / STT (and dxf/du for controls) of the same discrete map as
 // `variational` and `dual`, equal to rounding; with the defaults, the same bits as `cuda`.
+// Any width: state plus controls up to SENS_MAX_WIDTH (8) run at a compile-time width, wider
+// models take each step in blocks of derivative directions (docs/gpu.md, "Width").
 //
 // Memory is bounded by the sub-trajectories in flight (at most 4 per worker: the integration
 // waits for slow workers), the mesh is kept only when Problem::record_mesh asks, and a failure
