@@ -51,12 +51,6 @@ inline bool fewer_steps_left_than(double t0, double tf, double t_next, long reco
   return mean_h != 0.0 && (tf - t_next) / mean_h < horizon;
 }
 
-// Calls fn(integral_constant W) for the extended width w = n + m (1..SENS_MAX_WIDTH).
-template <class Fn>
-decltype(auto) with_width(int w, Fn&& fn) {
-  return dispatch_width(w, static_cast<Fn&&>(fn));
-}
-
 // Per-step map of one recorded step, on the CPU, width W known at compile time.
 template <int W>
 void step_map_cpu(const Dynamics& d, int order, double t, double h, const double* x, const double* u, const double* p,
