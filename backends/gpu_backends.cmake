@@ -1,5 +1,6 @@
-# The seed's per-step algorithm: the shared host/device maths (stepwise), the `parallel` backend
-# (CPU threads) and, when CUDA is available, the `cuda` backend (NVRTC kernels at run time).
+# The seed's per-step algorithm: the shared host/device maths (stepwise), the driver both backends
+# run on (stepwise_driver), the `parallel` backend (CPU threads) and, when CUDA is available, the
+# `cuda` backend (NVRTC kernels at run time).
 # Included from backends/CMakeLists.txt, after sens_add_backend is defined.
 
 # Header-only, NVRTC-safe per-step maths shared by both backends and the tests.
@@ -7,7 +8,15 @@ add_library(sens_stepwise INTERFACE)
 target_include_directories(sens_stepwise INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/stepwise/include)
 target_link_libraries(sens_stepwise INTERFACE sens_core)
 
-sens_add_backend(parallel SOURCES parallel/src/parallel.cpp LIBRARIES sens_stepwise Threads::Threads)
+# The driver both backends run on: the state integration, the sub-trajectory hand-offs, progress,
+# failures and the result (host only); each backend adds its executor.
+add_library(sens_stepwise_driver STATIC stepwise/src/stepwise_driver.cpp)
+target_link_libraries(sens_stepwise_driver PUBLIC sens_stepwise sens_core PRIVATE sens_flags)
+
+sens_add_backend(parallel
+                 SOURCES parallel/src/parallel.cpp parallel/src/pipeline.cpp parallel/src/step_work.cpp
+                         parallel/src/thread_pool.cpp
+                 LIBRARIES sens_stepwise_driver Threads::Threads)
 target_link_libraries(sens_backend_impl_parallel PUBLIC sens_stepwise)
 
 if(SENS_HAVE_CUDA)
@@ -22,6 +31,7 @@ if(SENS_HAVE_CUDA)
     "sens/diff/seeds.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/diff/seeds.hpp"
     "sens/sensitivity/compose.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/sensitivity/compose.hpp"
     "sens/backends/stepwise.hpp=${CMAKE_CURRENT_SOURCE_DIR}/stepwise/include/sens/backends/stepwise.hpp"
+    "sens/cuda/step_args.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_args.hpp"
     "sens/cuda/step_maps.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_maps.cuh")
   file(GLOB _sens_scalar_headers RELATIVE ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/core/include/sens/scalar/*.hpp)
   foreach(h IN LISTS _sens_scalar_headers)
@@ -46,7 +56,11 @@ if(SENS_HAVE_CUDA)
   file(WRITE "${_out}.tmp" "${_content}")
   configure_file("${_out}.tmp" "${_out}" COPYONLY)
 
-  sens_add_backend(cuda SOURCES cuda/src/cuda.cpp ${_out}
-                   LIBRARIES sens_stepwise CUDA::cudart_static CUDA::nvrtc fmt::fmt)
-  target_include_directories(sens_backend_impl_cuda PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/src)
+  sens_add_backend(cuda
+                   SOURCES cuda/src/cuda.cpp cuda/src/cuda_error.cpp cuda/src/device_state.cpp cuda/src/executor.cpp
+                           cuda/src/launch.cpp cuda/src/nvrtc_compile.cpp cuda/src/test_hooks.cpp ${_out}
+                   LIBRARIES sens_stepwise_driver CUDA::cudart_static CUDA::nvrtc fmt::fmt)
+  # src/ for the embedded headers' table, kernels/ for step_args.hpp (the kernels' argument block).
+  target_include_directories(sens_backend_impl_cuda PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/src
+                                                            ${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels)
 endif()
