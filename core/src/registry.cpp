@@ -11,7 +11,6 @@
 #include <map>
 #include <sens/error.hpp>
 #include <sens/plugin/registry.hpp>
-#include <set>
 #include <system_error>
 
 #ifndef SENS_BUILD_PLUGIN_DIR
@@ -35,6 +34,34 @@ constexpr const char* file_prefix(PluginKind kind) {
 
 bool looks_like_path(std::string_view s) {
   return s.find('/') != std::string_view::npos || (s.size() > 3 && s.substr(s.size() - 3) == ".so");
+}
+
+// A plugin name: letters, digits, '_' and '-' ('.' separates BACKEND.KEY options), at most 64.
+bool is_plugin_name(std::string_view s) {
+  if (s.empty() || s.size() > 64) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+// The entry's name must be a plugin name and the one its file name says: a file
+// sens-model-aa_impostor.so whose entry says two_body would otherwise pose as two_body.
+void check_identity(const sens_plugin_entry_v& entry, const fs::path& path) {
+  const std::string_view name(entry.name);
+  if (!is_plugin_name(name)) {
+    throw Error(ErrorKind::plugin,
+                fmt::format("plugin '{}' declares the name {:?}, which is not a plugin name (letters, digits, '_' and "
+                            "'-', at most 64)",
+                            path.string(), std::string(name.substr(0, 200))));
+  }
+  const PluginKind kind = entry.kind == SENS_PLUGIN_MODEL ? PluginKind::model : PluginKind::backend;
+  const std::string expected = std::string(file_prefix(kind)) + std::string(name) + ".so";
+  if (path.filename().string() != expected) {
+    throw Error(ErrorKind::plugin,
+                fmt::format("plugin '{}' declares the {} '{}', but its file name says otherwise; a {} plugin named "
+                            "'{}' must be in a file named {}",
+                            path.string(), to_string(kind), name, to_string(kind), name, expected));
+  }
 }
 
 // A loaded library and its validated entry.
@@ -90,6 +117,7 @@ Loaded open_plugin(const fs::path& path) {
     throw Error(ErrorKind::plugin,
                 fmt::format("plugin '{}' has an incomplete entry (name, create or destroy missing)", path.string()));
   }
+  check_identity(*entry, path);
   return {std::move(lib), entry};
 }
 
@@ -112,6 +140,7 @@ std::shared_ptr<T> create_object(const Loaded& l, const fs::path& path, PluginKi
   }
   char message[1024] = {0};
   void* raw = l.entry->create(message, sizeof message);
+  message[sizeof message - 1] = '\0';  // a plugin that filled the buffer did not terminate it
   if (!raw) {
     throw Error(ErrorKind::plugin, fmt::format("plugin '{}' failed to create its {}: {}", l.entry->name,
                                                to_string(kind), message[0] ? message : "no reason given"));
@@ -145,28 +174,54 @@ std::vector<fs::path> default_search_path() {
 Registry::Registry() : m_search_path(default_search_path()) {}
 Registry::Registry(std::vector<fs::path> search_path) : m_search_path(std::move(search_path)) {}
 
-std::vector<PluginInfo> Registry::discover(std::vector<PluginProblem>* problems) const {
-  std::vector<PluginInfo> out;
-  std::set<std::pair<int, std::string>> seen;
+PluginScan Registry::scan() const {
+  PluginScan out;
+  std::map<std::pair<int, std::string>, fs::path> winner;
   for (const auto& dir : m_search_path) {
     std::error_code ec;
-    if (!fs::is_directory(dir, ec)) continue;
+    const auto st = fs::status(dir, ec);
+    if (st.type() == fs::file_type::not_found) continue;  // e.g. an install prefix never installed to
+    if (ec) {
+      out.problems.push_back({dir, fmt::format("cannot read the plugin folder: {}", ec.message())});
+      continue;
+    }
+    if (!fs::is_directory(st)) {
+      out.problems.push_back({dir, "is on the plugin search path but is not a folder"});
+      continue;
+    }
     std::vector<fs::path> files;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    fs::directory_iterator it(dir, ec);
+    for (fs::directory_iterator end; !ec && it != end; it.increment(ec)) {
       const auto name = it->path().filename().string();
       if (name.rfind("sens-", 0) == 0 && it->path().extension() == ".so") files.push_back(it->path());
+    }
+    if (ec) {
+      out.problems.push_back({dir, fmt::format("cannot read the plugin folder: {}", ec.message())});
+      continue;
     }
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       try {
-        const auto info = inspect_plugin(f);
-        if (seen.insert({static_cast<int>(info.kind), info.name}).second) out.push_back(info);
+        PluginInfo info = inspect_plugin(f);
+        const auto [pos, first] = winner.insert({{static_cast<int>(info.kind), info.name}, f});
+        if (first) {
+          out.plugins.push_back(std::move(info));
+        } else {
+          info.shadowed_by = pos->second;
+          out.shadowed.push_back(std::move(info));
+        }
       } catch (const Error& e) {
-        if (problems) problems->push_back({f, e.what()});
+        out.problems.push_back({f, e.what()});
       }
     }
   }
   return out;
+}
+
+std::vector<PluginInfo> Registry::discover(std::vector<PluginProblem>* problems) const {
+  PluginScan s = scan();
+  if (problems) problems->insert(problems->end(), s.problems.begin(), s.problems.end());
+  return std::move(s.plugins);
 }
 
 fs::path Registry::resolve(PluginKind kind, std::string_view name_or_path) const {
@@ -194,7 +249,23 @@ fs::path Registry::resolve(PluginKind kind, std::string_view name_or_path) const
 
 std::shared_ptr<Dynamics> Registry::load_model(std::string_view name_or_path) const {
   const auto path = resolve(PluginKind::model, name_or_path);
-  return create_object<Dynamics>(open_plugin(path), path, PluginKind::model);
+  auto d = create_object<Dynamics>(open_plugin(path), path, PluginKind::model);
+  // What every backend relies on: at least one state component, no negative control count.
+  if (d->state_dim() < 1 || d->control_dim() < 0) {
+    throw Error(ErrorKind::plugin,
+                fmt::format("model plugin '{}' declares {} state components and {} controls; a model needs at least "
+                            "one state component and no negative number of controls",
+                            path.string(), d->state_dim(), d->control_dim()));
+  }
+  for (const ParamSpec& s : d->parameter_specs()) {
+    if (!s.name || !s.unit || !s.description) {
+      throw Error(ErrorKind::plugin,
+                  fmt::format("model plugin '{}' declares a parameter without a name, unit or description (null "
+                              "pointer)",
+                              path.string()));
+    }
+  }
+  return d;
 }
 
 std::shared_ptr<SensitivityBackend> Registry::load_backend(std::string_view name_or_path) const {

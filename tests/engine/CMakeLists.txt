@@ -8,11 +8,13 @@
 # one.
 set(SENS_ENGINE_BAD_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/bad_plugins")
 set(sens_engine_bad_plugins)
-# `decay` is the exception: a valid model with a generic state, for the command-line tests.
-foreach(bad abi999 abi_next_short noentry createfails badkind incomplete decay)
+# `decay` and `escapes` are the exceptions: valid models, one with a generic state for the
+# command-line tests, one with control characters in its texts. `fillsbuffer` fills create()'s
+# error buffer without a NUL, `badname` has a name with control characters.
+foreach(bad abi999 abi_next_short noentry createfails badkind incomplete decay escapes fillsbuffer badname)
   set(target sens_test_bad_plugin_${bad})
   add_library(${target} MODULE bad_plugins/${bad}.cpp)
-  if(bad STREQUAL "decay")
+  if(bad STREQUAL "decay" OR bad STREQUAL "escapes")
     target_link_libraries(${target} PRIVATE sens_core sens_flags)
     set_target_properties(${target} PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
     # No STB_GNU_UNIQUE symbols (they would pin the library in memory), so a test can see it
@@ -41,9 +43,35 @@ set_target_properties(sens_test_bad_plugin_skewed PROPERTIES
   BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 list(APPEND sens_engine_bad_plugins sens_test_bad_plugin_skewed)
 
+# `defective`: variational with one defect chosen by its option `defect` (bad_plugins/defective.cpp).
+add_library(sens_test_bad_plugin_defective MODULE bad_plugins/defective.cpp)
+target_link_libraries(sens_test_bad_plugin_defective PRIVATE sens_core sens_flags sens_backend_impl_variational)
+set_target_properties(sens_test_bad_plugin_defective PROPERTIES
+  PREFIX ""
+  OUTPUT_NAME "sens-backend-defective"
+  LIBRARY_OUTPUT_DIRECTORY "${SENS_ENGINE_BAD_PLUGIN_DIR}"
+  BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+list(APPEND sens_engine_bad_plugins sens_test_bad_plugin_defective)
+
+# Models whose Dynamics reports a state dimension of 0 or -1.
+foreach(dims "nostate;0" "negstate;-1")
+  list(GET dims 0 name)
+  list(GET dims 1 dim)
+  set(target sens_test_bad_plugin_${name})
+  add_library(${target} MODULE bad_plugins/baddims.cpp)
+  target_compile_definitions(${target} PRIVATE SENS_TEST_MODEL_NAME="${name}" SENS_TEST_STATE_DIM=${dim})
+  target_link_libraries(${target} PRIVATE sens_core sens_flags)
+  set_target_properties(${target} PROPERTIES
+    PREFIX ""
+    OUTPUT_NAME "sens-model-${name}"
+    LIBRARY_OUTPUT_DIRECTORY "${SENS_ENGINE_BAD_PLUGIN_DIR}"
+    BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+  list(APPEND sens_engine_bad_plugins ${target})
+endforeach()
+
 get_property(sens_engine_plugin_targets GLOBAL PROPERTY SENS_PLUGIN_TARGETS)
 
-sens_add_test(test_engine_plugins SOURCES test_plugins.cpp)
+sens_add_test(test_engine_plugins SOURCES test_plugins.cpp test_plugin_trust.cpp)
 sens_add_test(test_engine_validation SOURCES test_validation.cpp LIBRARIES sens_backend_impl_variational sens_backend_impl_dual sens_backend_impl_hyperdual
               sens_backend_impl_finite_difference sens_backend_impl_complex_step)
 sens_add_test(test_engine_elements SOURCES test_elements.cpp)

@@ -2,11 +2,14 @@
 // `sens` executable, and checking a sens::Error's kind and exact message.
 #pragma once
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -96,31 +99,82 @@ struct CliRun {
   std::string out, err;
 };
 
+// How run_cli runs `sens`: extra environment assignments ("NAME=value", after SENS_PLUGIN_PATH=),
+// and where standard output goes (empty: captured into CliRun::out).
+struct CliOptions {
+  std::vector<std::string> env;
+  std::string stdout_path;
+};
+
 // Runs the built `sens` with `args`, in `cwd`, with SENS_PLUGIN_PATH empty (the build tree's
-// plugins only), capturing both streams.
-inline CliRun run_cli(const std::vector<std::string>& args, const fs::path& cwd) {
+// plugins only) unless options.env sets it, capturing both streams.
+inline CliRun run_cli(const std::vector<std::string>& args, const fs::path& cwd, const CliOptions& options) {
   const fs::path out = cwd / ".stdout", err = cwd / ".stderr";
   // Built by appends only (GCC 12 warns, falsely, on `"literal" + std::string&&`).
   std::string cmd = "cd ";
   cmd += shell_quote(cwd.string());
   cmd += " && SENS_PLUGIN_PATH= ";
+  for (const auto& e : options.env) {
+    const auto eq = e.find('=');
+    cmd += e.substr(0, eq + 1);
+    cmd += shell_quote(e.substr(eq + 1));
+    cmd += ' ';
+  }
   cmd += shell_quote(SENS_TEST_CLI);
   for (const auto& a : args) {
     cmd += ' ';
     cmd += shell_quote(a);
   }
   cmd += " >";
-  cmd += shell_quote(out.string());
+  cmd += shell_quote(options.stdout_path.empty() ? out.string() : options.stdout_path);
   cmd += " 2>";
   cmd += shell_quote(err.string());
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_file(out);
+  if (options.stdout_path.empty()) r.out = read_file(out);
   r.err = read_file(err);
-  fs::remove(out);
-  fs::remove(err);
+  std::error_code ec;
+  fs::remove(out, ec);
+  fs::remove(err, ec);
   return r;
+}
+
+inline CliRun run_cli(const std::vector<std::string>& args, const fs::path& cwd) { return run_cli(args, cwd, {}); }
+
+// Starts the built `sens` with `args` in `cwd` without waiting: standard output and error go to
+// the files `out` and `err`, the environment is this process's with SENS_PLUGIN_PATH empty.
+// Returns the process id (wait_exit_status waits for it), or -1.
+inline pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& out,
+                       const fs::path& err) {
+  std::vector<std::string> env = {"SENS_PLUGIN_PATH="};
+  for (char** e = environ; *e; ++e)
+    if (std::string(*e).rfind("SENS_PLUGIN_PATH=", 0) != 0) env.emplace_back(*e);
+  std::vector<char*> envp;
+  for (auto& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::vector<std::string> argv_s = {SENS_TEST_CLI};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, SENS_TEST_CLI, &actions, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+// The exit status of a child, 128 + the signal when a signal ended it, -1 when waiting failed.
+inline int wait_exit_status(pid_t pid) {
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 // Runs `f`, expecting a sens::Error of `kind` whose message is exactly `message`.

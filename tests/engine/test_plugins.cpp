@@ -134,13 +134,16 @@ TEST(PluginLoading, FindsPluginsThroughSensPluginPath) {
 
 TEST(PluginLoading, SensPluginPathShadowsTheBuildTree) {
   TempDir dir;
-  // A plugin named two_body in SENS_PLUGIN_PATH that is really the plugin whose create() fails:
-  // if the build tree's two_body were found first, the load would succeed.
+  // A file named two_body in SENS_PLUGIN_PATH that is really the plugin `createfails`: it is found
+  // first (if the build tree's two_body were, the load would succeed) and refused, since its entry
+  // is not what its name says.
   fs::copy_file(bad_plugin("createfails"), dir / "sens-model-two_body.so");
   const ScopedEnv env("SENS_PLUGIN_PATH", dir.path().string());
   const Registry reg;
   expect_error([&] { (void)reg.load_model("two_body"); }, ErrorKind::plugin,
-               "plugin 'createfails' failed to create its model: the model's data file could not be opened");
+               fmt::format("plugin '{}' declares the model 'createfails', but its file name says otherwise; a model "
+                           "plugin named 'createfails' must be in a file named sens-model-createfails.so",
+                           (dir / "sens-model-two_body.so").string()));
   // discover(): the first plugin of each kind and name wins, and its path is the shadowing one.
   TempDir good;
   fs::copy_file(model_plugin("two_body"), good / "sens-model-two_body.so");
