@@ -5,7 +5,8 @@ add_library(sens_core SHARED
   src/elements.cpp
   src/engine.cpp
   src/error.cpp
-  src/registry.cpp)
+  src/registry.cpp
+  src/validation.cpp)
 add_library(sens::core ALIAS sens_core)
 # sens/version.hpp: the version and the plugin ABI number, from the project's one definition.
 set(SENS_GENERATED_INCLUDE_DIR "${CMAKE_BINARY_DIR}/generated/include" CACHE INTERNAL "")

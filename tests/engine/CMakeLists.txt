@@ -72,7 +72,8 @@ endforeach()
 get_property(sens_engine_plugin_targets GLOBAL PROPERTY SENS_PLUGIN_TARGETS)
 
 sens_add_test(test_engine_plugins SOURCES test_plugins.cpp test_plugin_trust.cpp)
-sens_add_test(test_engine_validation SOURCES test_validation.cpp LIBRARIES sens_backend_impl_variational sens_backend_impl_dual sens_backend_impl_hyperdual
+sens_add_test(test_engine_validation SOURCES test_validation.cpp test_backend_validation.cpp
+              LIBRARIES sens_backend_impl_variational sens_backend_impl_dual sens_backend_impl_hyperdual
               sens_backend_impl_finite_difference sens_backend_impl_complex_step)
 sens_add_test(test_engine_elements SOURCES test_elements.cpp)
 sens_add_test(test_engine_cli SOURCES test_cli.cpp LIBRARIES sens_backend_impl_variational nlohmann_json::nlohmann_json)
