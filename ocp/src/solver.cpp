@@ -1,4 +1,7 @@
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <IpIpoptApplication.hpp>
 #include <IpRegOptions.hpp>
@@ -8,6 +11,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sens/ocp/solver.hpp>
 #include <string>
 
@@ -201,37 +205,63 @@ class OcpTnlp final : public Ipopt::TNLP {
   bool m_finalized = false;
 };
 
-// Sets one pass-through option with the type IPOPT registered for it.
+// "in [0, inf)", "in (0, 1]", ... for a number or integer option.
+std::string range_words(const Ipopt::RegisteredOption& reg, bool integer) {
+  auto num = [&](double v) { return integer ? std::to_string(static_cast<long>(v)) : fmt::format("{}", v); };
+  const bool lo = reg.HasLower(), hi = reg.HasUpper();
+  const bool lo_closed = lo && (integer || !reg.LowerStrict());
+  const bool hi_closed = hi && (integer || !reg.UpperStrict());
+  return fmt::format("in {}{}, {}{}", lo_closed ? "[" : "(",
+                     lo ? num(integer ? reg.LowerInteger() : reg.LowerNumber()) : "-inf",
+                     hi ? num(integer ? reg.UpperInteger() : reg.UpperNumber()) : "inf", hi_closed ? "]" : ")");
+}
+
+// Sets one pass-through option with the type IPOPT registered for it. The value is checked
+// against the registered type and range first: IPOPT itself answers a bad value by printing the
+// option's documentation on standard output.
 void set_option(Ipopt::IpoptApplication& app, const std::string& key, const std::string& value) {
   const Ipopt::SmartPtr<const Ipopt::RegisteredOption> reg = app.RegOptions()->GetOption(key);
   if (!Ipopt::IsValid(reg)) {
     throw Error(ErrorKind::invalid_input, "IPOPT has no option '" + key + "' (see IPOPT's options reference)");
   }
   Ipopt::OptionsList& opts = *app.Options();
-  bool ok = false;
   const char* b = value.data();
   const char* e = value.data() + value.size();
+  std::string expected;
+  bool valid = false;
   switch (reg->Type()) {
     case Ipopt::OT_Integer: {
       long iv = 0;
       const auto r = std::from_chars(b, e, iv);
-      ok = r.ec == std::errc() && r.ptr == e && opts.SetIntegerValue(key, static_cast<Index>(iv));
+      valid = r.ec == std::errc() && r.ptr == e && iv >= std::numeric_limits<Index>::min() &&
+              iv <= std::numeric_limits<Index>::max() && reg->IsValidIntegerSetting(static_cast<Index>(iv));
+      expected = "an integer " + range_words(*reg, true);
+      if (valid) valid = opts.SetIntegerValue(key, static_cast<Index>(iv));
       break;
     }
     case Ipopt::OT_Number: {
       char* end = nullptr;
       const double dv = std::strtod(value.c_str(), &end);
-      ok = !value.empty() && end == value.c_str() + value.size() && opts.SetNumericValue(key, dv);
+      valid =
+          !value.empty() && end == value.c_str() + value.size() && std::isfinite(dv) && reg->IsValidNumberSetting(dv);
+      expected = "a number " + range_words(*reg, false);
+      if (valid) valid = opts.SetNumericValue(key, dv);
       break;
     }
-    default:
-      ok = opts.SetStringValue(key, value);
+    default: {
+      valid = reg->IsValidStringSetting(value);
+      std::vector<std::string> accepted;
+      for (const auto& s : reg->GetValidStrings()) accepted.push_back(s.value_);
+      expected = accepted.size() == 1 && accepted[0] == "*" ? std::string("a string")
+                                                            : fmt::format("one of {}", fmt::join(accepted, ", "));
+      if (valid) valid = opts.SetStringValue(key, value);
       break;
+    }
   }
-  if (!ok) {
-    throw Error(ErrorKind::invalid_input, "IPOPT refused the option " + key + "=" + value +
-                                              " (a value of the wrong type or out of range; see IPOPT's options "
-                                              "reference)");
+  if (!valid) {
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("IPOPT option {}: expected {}, but '{}' was given (see IPOPT's options reference)", key,
+                            expected, value));
   }
 }
 
@@ -384,7 +414,44 @@ WarmStartIterate warm_start_iterate(const Transcription& tr, const OcpSolution& 
   return it;
 }
 
+double estimated_memory_bytes(const OcpProblem& problem, int nodes) {
+  const double n = nodes;
+  const double ns = problem.dynamics ? problem.dynamics->state_dim() : 0;
+  const double nc = problem.dynamics ? problem.dynamics->control_dim() : 0;
+  const double ng = static_cast<double>(problem.path.size());
+  const double w = ns + nc;
+  // Triplets (8-byte value, two 4-byte indices), held by the transcription, by IPOPT and by MUMPS.
+  const double jacobian = n * (n + 1) * ns + n * (ns + ng) * (w + 1);
+  const double hessian = n * (w * (w + 1) / 2 + w) + 1;
+  const double triplets = 3.0 * 16.0 * (jacobian + hessian);
+  // The LU factors of the KKT matrix: D~ couples every node, so the state block fills in; measured
+  // at 42-48 bytes per (ns n)^2 from 100 to 400 nodes on both problems (peak resident memory).
+  const double factor = 48.0 * (ns * n) * (ns * n);
+  return triplets + factor;
+}
+
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
+void check_memory(const OcpProblem& problem, int nodes, const SolveOptions& options) {
+  const double limit = options.memory_limit_bytes > 0 ? options.memory_limit_bytes : physical_memory_bytes();
+  const double need = estimated_memory_bytes(problem, nodes);
+  if (limit > 0 && need > limit) {
+    auto gib = [](double bytes) { return fmt::format("{:.3g} GiB", bytes / (1024.0 * 1024.0 * 1024.0)); };
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("'{}' on {} nodes would need about {} of memory for the transcription and IPOPT "
+                            "(docs/ocp.md, \"Memory\"), more than the limit of {} ({}); use fewer nodes",
+                            problem.name, nodes, gib(need), gib(limit),
+                            options.memory_limit_bytes > 0 ? "SolveOptions::memory_limit_bytes"
+                                                           : "this machine's physical memory"));
+  }
+}
+
 OcpSolution solve(const OcpProblem& problem, int nodes, const SolveOptions& options) {
+  check_memory(problem, nodes, options);
   Transcription tr(problem, nodes, options.jacobian);
   WarmStartIterate start;
   if (options.warm_start) {

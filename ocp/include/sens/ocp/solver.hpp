@@ -44,7 +44,20 @@ struct SolveOptions {
   // from that primal-dual point (warm_start_init_point = yes, see warm_start_ipopt_defaults).
   // false: the primal point only.
   bool warm_start_multipliers = true;
+  // The most memory solve() may plan to use (estimated_memory_bytes); 0: the machine's physical
+  // memory.
+  double memory_limit_bytes = 0.0;
 };
+
+// The memory a solve on `nodes` collocation points needs, estimated before anything is allocated
+// (docs/ocp.md, "Memory"): the Jacobian and Hessian triplets, held three times (the transcription,
+// IPOPT, MUMPS), plus the LU factors of the KKT matrix, whose state block fills in because the
+// differentiation matrix couples every node: 48 bytes per (state_dim * nodes)^2, measured.
+[[nodiscard]] double estimated_memory_bytes(const OcpProblem& problem, int nodes);
+[[nodiscard]] double physical_memory_bytes();  // 0 when unknown
+// Throws Error(invalid_input) naming both numbers when the estimate exceeds the limit
+// (SolveOptions::memory_limit_bytes, else the physical memory); solve() calls it first.
+void check_memory(const OcpProblem& problem, int nodes, const SolveOptions& options);
 
 // The IPOPT options a primal-dual warm start sets (before SolveOptions::ipopt, which may override
 // them), as KEY=VALUE pairs.
@@ -52,7 +65,8 @@ struct SolveOptions {
 
 // Solves the problem on `nodes` collocation points. Never throws for a solve that does not
 // converge: the returned solution says so in `status` / `converged`. Throws Error(invalid_input)
-// for a bad problem, node count or IPOPT option.
+// for a bad problem, a node count whose memory estimate exceeds the limit (check_memory), or an
+// IPOPT option that is unknown or of the wrong type or range.
 [[nodiscard]] OcpSolution solve(const OcpProblem& problem, int nodes, const SolveOptions& options = {});
 
 // The NLP starting point interpolated from a previous solution.
