@@ -1,11 +1,33 @@
-add_executable(sens_cli sens/main.cpp sens/cli_input.cpp sens/cli_output.cpp)
-target_link_libraries(sens_cli PRIVATE sens_core sens_flags CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# The `sens` command-line tool. The commands live in a static library so that tests can drive
+# them through their CLI11 definitions (tests/ocp/test_ocp_cli.cpp).
+add_library(sens_cli_commands STATIC
+  sens/cli_input.cpp
+  sens/list_command.cpp
+  sens/output_file.cpp
+  sens/propagate_command.cpp
+  sens/result_format.cpp
+  sens/run_control.cpp
+  sens/terminal_text.cpp
+  sens/validate_command.cpp)
+target_include_directories(sens_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sens)
+target_link_libraries(sens_cli_commands
+  PUBLIC sens_core CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+  PRIVATE sens_flags)
 if(SENS_HAVE_OCP)
-  target_sources(sens_cli PRIVATE sens/ocp_command.cpp)
-  target_link_libraries(sens_cli PRIVATE sens_ocp)
+  target_sources(sens_cli_commands PRIVATE sens/ocp_command.cpp sens/ocp_json.cpp sens/ocp_plots.cpp)
+  target_link_libraries(sens_cli_commands PUBLIC sens_ocp)
 else()
-  target_sources(sens_cli PRIVATE sens/ocp_unavailable.cpp)  # `sens ocp` says IPOPT was missing
+  target_sources(sens_cli_commands PRIVATE sens/ocp_unavailable.cpp)  # `sens ocp` says IPOPT was missing
 endif()
+
+add_executable(sens_cli sens/main.cpp)
+target_link_libraries(sens_cli PRIVATE sens_cli_commands sens_flags)
 set_target_properties(sens_cli PROPERTIES OUTPUT_NAME sens
   BUILD_RPATH "${CMAKE_BINARY_DIR}/lib" INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 install(TARGETS sens_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# What a user needs to run sens: the tool and every plugin, without the tests and benchmarks
+# (`cmake --build build --target sens_tools`, the README's first command).
+get_property(sens_tools_plugins GLOBAL PROPERTY SENS_PLUGIN_TARGETS)
+add_custom_target(sens_tools)
+add_dependencies(sens_tools sens_cli ${sens_tools_plugins})

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
@@ -13,27 +14,60 @@
 namespace sens::cli {
 
 namespace {
+
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
   const auto e = s.find_last_not_of(" \t");
   return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
 }
+
+[[noreturn]] void refuse(const std::string& message) { throw Error(ErrorKind::invalid_input, message); }
+
+// Whether the literal's digits before any exponent include a nonzero one ("0.000", "0e5": no).
+bool has_nonzero_digit(const std::string& text) {
+  const bool hex = text.find("0x") != std::string::npos || text.find("0X") != std::string::npos;
+  for (std::size_t i = hex ? text.find_first_of("xX") + 1 : 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (hex ? (c == 'p' || c == 'P') : (c == 'e' || c == 'E')) break;
+    if ((c >= '1' && c <= '9') || (hex && ((c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F')))) return true;
+  }
+  return false;
+}
+
+// A positive integer (--max-steps).
+long parse_count(const std::string& raw, const std::string& what) {
+  const std::string text = trim(raw);
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || v < 1) {
+    refuse(fmt::format("{} must be a positive integer, but '{}' was given", what, raw));
+  }
+  return v;
+}
+
 }  // namespace
 
-double parse_number(const std::string& raw, const std::string& what) {
+double parse_real(const std::string& raw, const std::string& what) {
   const std::string text = trim(raw);
-  if (text.empty())
-    throw Error(ErrorKind::invalid_input, fmt::format("{}: expected a number, but an empty value was given", what));
+  if (text.empty()) refuse(fmt::format("{}: expected a number, but an empty value was given", what));
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (*end != '\0') {
-    throw Error(ErrorKind::invalid_input, fmt::format("{}: '{}' is not a number", what, raw));
+  const int err = errno;
+  if (*end != '\0') refuse(fmt::format("{}: '{}' is not a number", what, raw));
+  if (std::isfinite(v) && (std::fpclassify(v) == FP_SUBNORMAL || (v == 0.0 && err == ERANGE))) {
+    if (v == 0.0 || has_nonzero_digit(text)) {
+      refuse(fmt::format("{}: '{}' underflows to {}{} (the smallest normal double is {})", what, raw,
+                         v == 0.0 ? "" : "the subnormal ", v, DBL_MIN));
+    }
   }
-  if (!std::isfinite(v) || errno == ERANGE) {
-    if (errno == ERANGE && std::isfinite(v)) return v;  // gradual underflow is fine
-    throw Error(ErrorKind::invalid_input, fmt::format("{}: expected a finite number, but '{}' was given", what, raw));
-  }
+  return v;
+}
+
+double parse_number(const std::string& raw, const std::string& what) {
+  const double v = parse_real(raw, what);
+  if (!std::isfinite(v)) refuse(fmt::format("{}: expected a finite number, but '{}' was given", what, raw));
   return v;
 }
 
@@ -53,69 +87,116 @@ std::vector<double> parse_list(const std::string& text, const std::string& what)
 
 std::pair<std::string, std::string> parse_key_value(const std::string& text, const std::string& what) {
   const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw Error(ErrorKind::invalid_input, fmt::format("{}: expected KEY=VALUE, but '{}' was given", what, text));
+  if (eq == std::string::npos || trim(text.substr(0, eq)).empty()) {
+    refuse(fmt::format("{}: expected KEY=VALUE, but '{}' was given", what, text));
   }
   return {trim(text.substr(0, eq)), trim(text.substr(eq + 1))};
+}
+
+std::map<std::string, std::string> parse_key_values(const std::vector<std::string>& items, const std::string& what) {
+  std::map<std::string, std::string> out;
+  for (const auto& item : items) {
+    auto [key, value] = parse_key_value(item, what);
+    if (out.count(key)) {
+      refuse(fmt::format("{}: '{}' is given twice ({}={} and {}={}); give each key once", what, key, key, out[key], key,
+                         value));
+    }
+    out.emplace(std::move(key), std::move(value));
+  }
+  return out;
+}
+
+void add_problem_options(CLI::App& cmd, ProblemArgs& a, bool allow_order0) {
+  cmd.add_option("--state", a.state, "initial state x1,...,xn");
+  cmd.add_option("--elements", a.elements,
+                 "initial orbital elements a=..,e=..,i=..,raan=..,argp=..,nu=.. (angles in degrees)");
+  cmd.add_option("--control", a.control, "controls u1,...,um held constant over the propagation");
+  cmd.add_option("--tof", a.tof, "time of flight in the model's time unit (negative: backwards)")->required();
+  cmd.add_option("--t0", a.t0, "initial time (default 0)");
+  cmd.add_option("--order", a.order,
+                 allow_order0 ? "0: state, 1: + STM, 2: + STT (default 1)" : "1: STM, 2: + STT (default 1)")
+      ->check(CLI::Range(allow_order0 ? 0 : 1, 2));
+  cmd.add_option("--rtol", a.rtol, "relative tolerance (default 1e-14)");
+  cmd.add_option("--atol", a.atol, "absolute tolerance (default 1e-14)");
+  cmd.add_option("--max-steps", a.max_steps, "limit on accepted + rejected steps (default 50000000)");
+  cmd.add_option("--param", a.params, "model parameter NAME=VALUE (repeatable)");
+  cmd.add_option("--option", a.options, "backend option KEY=VALUE (repeatable)");
+  cmd.add_flag("--progress", a.progress,
+               "show the progress on standard error (default: when it is a terminal and the run lasts over a second)");
+}
+
+void add_foreign_option(CLI::App& cmd, std::vector<ForeignOption>& list, std::string name, std::string owner,
+                        std::string hint) {
+  CLI::Option* o = cmd.add_option(name)->group("");  // hidden from --help
+  list.push_back({std::move(name), std::move(owner), std::move(hint), o});
+}
+
+void refuse_foreign_options(const std::vector<ForeignOption>& list, const std::string& command) {
+  for (const auto& f : list) {
+    if (f.option->count() > 0) {
+      refuse(fmt::format("{} is an option of `sens {}`, not of `sens {}`{}", f.name, f.owner, command,
+                         f.hint.empty() ? "" : "; " + f.hint));
+    }
+  }
 }
 
 Problem build_problem(const Dynamics& d, const ProblemArgs& a) {
   Problem p;
   p.params = default_parameters(d);
-  for (const auto& kv : a.params) {
-    const auto [key, value] = parse_key_value(kv, "--param");
+  for (const auto& [key, value] : parse_key_values(a.params, "--param")) {
     set_parameter(p, d, key, parse_number(value, fmt::format("--param {}", key)));
   }
-  if (!std::isfinite(a.tof))
-    throw Error(ErrorKind::invalid_input,
-                fmt::format("--tof: expected a finite time of flight, but {} was given", a.tof));
-  if (!std::isfinite(a.t0))
-    throw Error(ErrorKind::invalid_input, fmt::format("--t0: expected a finite initial time, but {} was given", a.t0));
+  const double tof = parse_real(a.tof, "--tof");
+  const double t0 = parse_real(a.t0, "--t0");
+  if (!std::isfinite(tof)) refuse(fmt::format("--tof: expected a finite time of flight, but {} was given", tof));
+  if (!std::isfinite(t0)) refuse(fmt::format("--t0: expected a finite initial time, but {} was given", t0));
   p.order = a.order;
-  p.t0 = a.t0;
-  p.tf = a.t0 + a.tof;
+  p.t0 = t0;
+  p.tf = t0 + tof;
+  if (!std::isfinite(p.tf)) {
+    refuse(fmt::format("--t0 {} plus --tof {} overflows ({})", a.t0, a.tof, p.tf));
+  }
+  if (tof != 0.0 && p.tf == t0) {
+    refuse(
+        fmt::format("--tof {} is below the resolution of --t0 {}: t0 + tof == t0 in double precision (the doubles "
+                    "near t0 are {} apart); shift the time origin or lengthen the time of flight",
+                    a.tof, a.t0, std::nextafter(std::abs(t0), INFINITY) - std::abs(t0)));
+  }
   p.integrator.rtol = parse_number(a.rtol, "--rtol");
   p.integrator.atol = parse_number(a.atol, "--atol");
-  if (!(p.integrator.rtol > 0))
-    throw Error(ErrorKind::invalid_input, fmt::format("--rtol must be positive, but {} was given", a.rtol));
-  if (!(p.integrator.atol > 0))
-    throw Error(ErrorKind::invalid_input, fmt::format("--atol must be positive, but {} was given", a.atol));
-  for (const auto& kv : a.options) {
-    auto [key, value] = parse_key_value(kv, "--option");
-    p.options[key] = value;
-  }
-  if (!a.state.empty() && !a.elements.empty()) {
-    throw Error(ErrorKind::invalid_input, "give either --state or --elements, not both");
-  }
+  if (!(p.integrator.rtol > 0)) refuse(fmt::format("--rtol must be positive, but {} was given", a.rtol));
+  if (!(p.integrator.atol > 0)) refuse(fmt::format("--atol must be positive, but {} was given", a.atol));
+  if (!a.max_steps.empty()) p.integrator.max_steps = parse_count(a.max_steps, "--max-steps");
+  p.options = parse_key_values(a.options, "--option");
+  if (!a.state.empty() && !a.elements.empty()) refuse("give either --state or --elements, not both");
   if (!a.state.empty()) {
     p.x0 = parse_list(a.state, "--state");
   } else if (!a.elements.empty()) {
     if (d.layout() != StateLayout::cartesian_mu) {
-      throw Error(ErrorKind::invalid_input,
-                  fmt::format("--elements needs a model whose state is Cartesian position and velocity about a body "
-                              "with parameter mu; model '{}' is not; use --state",
-                              d.name()));
+      refuse(
+          fmt::format("--elements needs a model whose state is Cartesian position and velocity about a body with "
+                      "parameter mu; model '{}' is not; use --state",
+                      d.name()));
     }
-    std::map<std::string, double> el;
-    std::size_t start = 0;
-    while (start <= a.elements.size()) {
+    std::vector<std::string> items;
+    for (std::size_t start = 0;;) {
       const auto comma = a.elements.find(',', start);
-      const auto item = a.elements.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      const auto [key, value] = parse_key_value(item, "--elements");
-      static const char* known[] = {"a", "e", "i", "raan", "argp", "nu"};
-      if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
-        throw Error(
-            ErrorKind::invalid_input,
-            fmt::format("--elements: unknown element '{}'; expected a, e, i, raan, argp, nu (angles in degrees)", key));
-      }
-      el[key] = parse_number(value, fmt::format("--elements {}", key));
+      items.push_back(a.elements.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
       if (comma == std::string::npos) break;
       start = comma + 1;
     }
-    for (const char* k : {"a", "e", "i", "raan", "argp", "nu"}) {
+    static const char* known[] = {"a", "e", "i", "raan", "argp", "nu"};
+    std::map<std::string, double> el;
+    for (const auto& [key, value] : parse_key_values(items, "--elements")) {
+      if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
+        refuse(
+            fmt::format("--elements: unknown element '{}'; expected a, e, i, raan, argp, nu (angles in degrees)", key));
+      }
+      el[key] = parse_number(value, fmt::format("--elements {}", key));
+    }
+    for (const char* k : known) {
       if (!el.count(k))
-        throw Error(ErrorKind::invalid_input,
-                    fmt::format("--elements: element '{}' is missing; give all of a, e, i, raan, argp, nu", k));
+        refuse(fmt::format("--elements: element '{}' is missing; give all of a, e, i, raan, argp, nu", k));
     }
     const double mu = p.params[static_cast<std::size_t>(parameter_index(d, "mu"))];
     const double deg = std::numbers::pi / 180.0;
@@ -123,9 +204,7 @@ Problem build_problem(const Dynamics& d, const ProblemArgs& a) {
     const auto x = elements_to_cartesian(oe, mu);
     p.x0.assign(x.begin(), x.end());
   } else {
-    throw Error(
-        ErrorKind::invalid_input,
-        "an initial state is required: give --state x1,...,xn or --elements a=..,e=..,i=..,raan=..,argp=..,nu=..");
+    refuse("an initial state is required: give --state x1,...,xn or --elements a=..,e=..,i=..,raan=..,argp=..,nu=..");
   }
   if (!a.control.empty()) p.u = parse_list(a.control, "--control");
   return p;

@@ -6,10 +6,13 @@
 //                  [--warm-start FILE] [--ipopt KEY=VALUE]... [--json PATH|-] [--plots DIR]
 //
 // Prints the objective, final time, iterations, CPU seconds, IPOPT's status and the discrepancy
-// check; --json writes the keys problem, nodes, objective, tf, iterations, cpu_seconds, status,
-// discrepancy {mean, max}, t, states, controls, costates (and a few more, see the .cpp); that file
-// is what --warm-start reads. Exit status: 0 converged, 3 not converged (IPOPT's status in words
-// on standard error); bad input throws sens::Error (main prints it and exits 1).
+// check; --json writes the object of ocp_json.hpp, which is what --warm-start reads (every defect
+// of that file named by file and key); --plots draws with gnuplot (ocp_plots.hpp). The outputs are
+// checked before the solve (never an input: the model plugin, the warm-start file) and written
+// together at the end (output_file.hpp); a node count whose estimated memory exceeds the machine's
+// is refused before anything is allocated (ocp::check_memory). Exit status: 0 converged, 3 not
+// converged (IPOPT's status in words on standard error); bad input throws sens::Error (main prints
+// it and exits 1).
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -1,4 +1,4 @@
-// sens CLI: results as JSON and as text, and writing files atomically.
+// sens CLI: a propagation result as JSON and as text.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -12,10 +12,11 @@ namespace sens::cli {
 nlohmann::json result_json(const std::string& model, const std::string& backend, const std::vector<double>& x0,
                            const Result& r);
 
-// Writes `text` to PATH via a temporary file renamed into place, so a failure leaves nothing
-// half-written; "-" writes to standard output.
-void write_output(const std::string& path, const std::string& text);
+// `j` as the CLI writes JSON: indented by 2, one trailing newline; text that is not valid UTF-8
+// (from a plugin) replaced rather than thrown on.
+std::string json_text(const nlohmann::json& j, int indent = 2);
 
+// The text summary of `propagate` (doubles to 17 digits; backend diagnostics escaped).
 std::string summary_text(const std::string& model, const std::string& backend, const Result& r);
 
 }  // namespace sens::cli

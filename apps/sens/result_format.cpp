@@ -1,14 +1,11 @@
-#include "cli_output.hpp"
+#include "result_format.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <limits>
-#include <sens/error.hpp>
+
+#include "terminal_text.hpp"
 
 namespace sens::cli {
 
@@ -54,34 +51,8 @@ nlohmann::json result_json(const std::string& model, const std::string& backend,
   return j;
 }
 
-void write_output(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text << std::flush;
-    return;
-  }
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() / (target.filename().string() + ".tmp-sens");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw Error(ErrorKind::invalid_input,
-                  fmt::format("cannot write '{}': the folder does not exist or is not writable", path));
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error(ErrorKind::invalid_input, fmt::format("writing '{}' failed (disk full?)", path));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(ErrorKind::invalid_input, fmt::format("cannot move the output into '{}': {}", path, ec.message()));
-  }
+std::string json_text(const nlohmann::json& j, int indent) {
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 std::string summary_text(const std::string& model, const std::string& backend, const Result& r) {
@@ -113,7 +84,7 @@ std::string summary_text(const std::string& model, const std::string& backend, c
     for (double v : r.stt) mx = std::max(mx, std::abs(v));
     s += fmt::format("stt: {} x {} x {} (max |entry| {:.6e}; use --json for all entries)\n", n, n, n, mx);
   }
-  for (const auto& d : r.diagnostics) s += "note: " + d + "\n";
+  for (const auto& d : r.diagnostics) s += "note: " + printable(d) + "\n";
   return s;
 }
 

@@ -1,0 +1,111 @@
+#include "list_command.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <exception>
+#include <nlohmann/json.hpp>
+#include <sens/error.hpp>
+#include <string>
+#include <vector>
+
+#include "output_file.hpp"
+#include "terminal_text.hpp"
+
+namespace sens::cli {
+
+struct ListCommand {
+  CLI::App* cmd = nullptr;
+  bool json = false;
+};
+
+std::shared_ptr<ListCommand> add_list_command(CLI::App& app) {
+  auto c = std::make_shared<ListCommand>();
+  c->cmd = app.add_subcommand("list", "list the model and backend plugins found on the search path");
+  c->cmd->add_flag("--json", c->json, "print JSON");
+  return c;
+}
+
+bool list_command_selected(const ListCommand& cmd) { return cmd.cmd->parsed(); }
+
+namespace {
+
+using nlohmann::json;
+
+// The plugin's details, from the object it creates; throws what loading throws.
+void describe_model(const Registry& reg, const PluginInfo& info, json& j, std::string& text) {
+  const auto d = reg.load_model(info.path.string());
+  j["state_dim"] = d->state_dim();
+  j["control_dim"] = d->control_dim();
+  json ps = json::array();
+  std::string ptext;
+  for (const auto& s : d->parameter_specs()) {
+    ps.push_back({{"name", s.name}, {"default", s.default_value}, {"unit", s.unit}, {"description", s.description}});
+    ptext += fmt::format(" {}={} [{}]", printable(s.name), s.default_value, printable(s.unit));
+  }
+  j["parameters"] = ps;
+  text += fmt::format("  model    {:<18} n={} m={}{}  -- {}\n", info.name, d->state_dim(), d->control_dim(), ptext,
+                      printable(info.description));
+}
+
+void describe_backend(const Registry& reg, const PluginInfo& info, json& j, std::string& text) {
+  const auto b = reg.load_backend(info.path.string());
+  j["orders"] = b->orders();
+  j["exact"] = b->exact();
+  json os = json::array();
+  std::string otext;
+  for (const auto& o : b->options()) {
+    os.push_back({{"name", o.name}, {"default", o.default_value}, {"description", o.description}});
+    otext += fmt::format(" {}={}", printable(o.name), printable(o.default_value));
+  }
+  j["options"] = os;
+  text += fmt::format("  backend  {:<18} orders {}{}  -- {}\n", info.name, fmt::join(b->orders(), ","),
+                      otext.empty() ? "" : " options" + otext, printable(info.description));
+}
+
+}  // namespace
+
+int run_list_command(const Registry& reg, const ListCommand& cmd) {
+  PluginScan scan = reg.scan();
+  json out = {
+      {"models", json::array()}, {"backends", json::array()}, {"shadowed", json::array()}, {"problems", json::array()}};
+  std::string text;
+  for (const auto& info : scan.plugins) {
+    json j = {{"name", info.name}, {"description", info.description}, {"path", info.path.string()}};
+    const bool model = info.kind == PluginKind::model;
+    // A plugin that fails to create its object (or throws anything) is a problem, not the end.
+    try {
+      model ? describe_model(reg, info, j, text) : describe_backend(reg, info, j, text);
+      out[model ? "models" : "backends"].push_back(j);
+    } catch (const std::exception& e) {
+      scan.problems.push_back({info.path, e.what()});
+    } catch (...) {
+      scan.problems.push_back({info.path, "loading it threw something that is not an exception"});
+    }
+  }
+  for (const auto& s : scan.shadowed) {
+    out["shadowed"].push_back({{"kind", to_string(s.kind)},
+                               {"name", s.name},
+                               {"path", s.path.string()},
+                               {"shadowed_by", s.shadowed_by.string()}});
+    text += fmt::format("  shadowed {:<7} {:<18} {} (the one used is {})\n", to_string(s.kind), s.name,
+                        printable(s.path.string()), printable(s.shadowed_by.string()));
+  }
+  for (const auto& p : scan.problems) {
+    out["problems"].push_back({{"path", p.path.string()}, {"reason", p.reason}});
+    text += fmt::format("  problem  {}: {}\n", printable(p.path.string()), printable(p.reason));
+  }
+  OutputSet output;
+  if (cmd.json) {
+    // Plugin text may not be valid UTF-8: replaced, not thrown on.
+    output.append_stdout(out.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+  } else {
+    std::string dirs;
+    for (const auto& d : reg.search_path()) dirs += (dirs.empty() ? "" : ":") + d.string();
+    output.append_stdout("plugins on " + printable(dirs) + ":\n" + text);
+  }
+  output.commit();
+  return 0;
+}
+
+}  // namespace sens::cli
