@@ -76,7 +76,8 @@ sens_add_test(test_engine_validation SOURCES test_validation.cpp test_backend_va
               LIBRARIES sens_backend_impl_variational sens_backend_impl_dual sens_backend_impl_hyperdual
               sens_backend_impl_finite_difference sens_backend_impl_complex_step)
 sens_add_test(test_engine_elements SOURCES test_elements.cpp)
-sens_add_test(test_engine_cli SOURCES test_cli.cpp LIBRARIES sens_backend_impl_variational nlohmann_json::nlohmann_json)
+sens_add_test(test_engine_cli SOURCES test_cli.cpp test_cli_output.cpp test_cli_run.cpp test_cli_plugins.cpp
+              LIBRARIES sens_backend_impl_variational nlohmann_json::nlohmann_json sens_cli_commands)
 sens_add_test(test_readme_example SOURCES test_readme_example.cpp LIBRARIES sens_backend_impl_variational)
 
 # Every test here may load the built plugins or run the built `sens`.
@@ -88,3 +89,10 @@ endforeach()
 # The README quotes the example model verbatim.
 add_test(NAME ReadmeExample.ReadmeQuotesTheTestedModel
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_example.cmake)
+
+# The issue's full concurrency count, 8 writers x 300 rounds (about a minute on two cores): a
+# separate test labelled slow (`ctest -L slow`; `ctest -LE slow` leaves it out).
+add_test(NAME CliOutputSlow.EightConcurrentWriters300Rounds
+         COMMAND test_engine_cli --gtest_filter=CliOutput.EightConcurrentWritersOfOnePath)
+set_tests_properties(CliOutputSlow.EightConcurrentWriters300Rounds PROPERTIES
+  LABELS slow ENVIRONMENT "SENS_PLUGIN_PATH=;SENS_TEST_CONCURRENT_ROUNDS=300" TIMEOUT 1200)

@@ -14,7 +14,7 @@
 #include <sens/plugin/registry.hpp>
 #include <set>
 
-#include "engine_test_support.hpp"
+#include "cli_test_support.hpp"
 #include "sens_test/reference_orbit.hpp"
 
 namespace {
@@ -28,16 +28,6 @@ const std::string seed_elements =
     fmt::format("a={},e={},i={},raan={},argp={},nu={}", sens_test::seed_orbit.a, sens_test::seed_orbit.e,
                 sens_test::seed_orbit.i_deg, sens_test::seed_orbit.raan_deg, sens_test::seed_orbit.argp_deg,
                 sens_test::seed_orbit.nu_deg);
-const std::string leo_state = "7000,0,0,0,7.5,1";
-
-json parse_json(const std::string& text) {
-  try {
-    return json::parse(text);
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not valid JSON (" << e.what() << "):\n" << text;
-    return json();
-  }
-}
 
 std::set<std::string> keys_of(const json& j) {
   std::set<std::string> out;
@@ -55,13 +45,6 @@ void expect_vector_bits(const json& j, const std::vector<double>& v, const std::
   ASSERT_EQ(j.size(), v.size()) << where;
   for (std::size_t i = 0; i < v.size(); ++i)
     expect_bits_equal(j[i].get<double>(), v[i], fmt::format("{}[{}]", where, i));
-}
-
-// `sens propagate --model two_body --backend variational` followed by `args`.
-std::vector<std::string> propagate_two_body(std::vector<std::string> args) {
-  std::vector<std::string> a = {"propagate", "--model", "two_body", "--backend", "variational"};
-  for (auto& e : args) a.push_back(std::move(e));
-  return a;
 }
 
 // ---- list ---------------------------------------------------------------------------------------
@@ -84,7 +67,8 @@ TEST(Cli, ListJson) {
   EXPECT_EQ(r.err, "");
   const json j = parse_json(r.out);
   ASSERT_TRUE(j.is_object());
-  EXPECT_EQ(keys_of(j), (std::set<std::string>{"models", "backends", "problems"}));
+  EXPECT_EQ(keys_of(j), (std::set<std::string>{"models", "backends", "shadowed", "problems"}));
+  EXPECT_TRUE(j["shadowed"].empty()) << j["shadowed"].dump();
   EXPECT_TRUE(j["problems"].empty()) << j["problems"].dump();
   const json* two_body = nullptr;
   for (const auto& m : j["models"])
@@ -465,6 +449,43 @@ std::vector<BadInput> bad_inputs() {
       {"inf_tof",
        propagate_two_body({"--state", leo_state, "--tof", "1e999", "--json", "out.json"}),
        {"--tof: expected a finite time of flight, but inf was given"}},
+      // Issue 15, item 16: values that were taken silently.
+      {"empty_tof",
+       propagate_two_body({"--state", leo_state, "--tof", "", "--json", "out.json"}),
+       {"--tof: expected a number, but an empty value was given"}},
+      {"empty_t0", propagate_with({"--t0", ""}), {"--t0: expected a number, but an empty value was given"}},
+      {"repeated_param",
+       propagate_with({"--param", "mu=398600", "--param", "mu=1"}),
+       {"--param: 'mu' is given twice (mu=398600 and mu=1); give each key once"}},
+      {"repeated_element",
+       propagate_elements("a=8300,e=0.49,i=35,raan=20,argp=9,nu=0,a=7000"),
+       {"--elements: 'a' is given twice (a=8300 and a=7000); give each key once"}},
+      {"repeated_option",
+       propagate_with({"--option", "rhs=explicit", "--option", "rhs=directional"}),
+       {"--option: 'rhs' is given twice (rhs=explicit and rhs=directional); give each key once"}},
+      {"state_underflowing_to_zero",
+       with_state("1e-400,0,0,0,7.5,0"),
+       {"--state component 0: '1e-400' underflows to 0 (the smallest normal double is 2.2250738585072014e-308)"}},
+      {"state_underflowing_to_a_subnormal",
+       with_state("7000,0,0,0,7.5,-1e-310"),
+       {"--state component 5: '-1e-310' underflows to the subnormal -1e-310 (the smallest normal double is "
+        "2.2250738585072014e-308)"}},
+      {"param_underflowing_to_zero",
+       propagate_with({"--param", "mu=1e-330"}),
+       {"--param mu: '1e-330' underflows to 0"}},
+      {"tolerance_given_to_propagate",
+       propagate_with({"--tolerance", "1e-10"}),
+       {"--tolerance is an option of `sens validate`, not of `sens propagate`; propagate compares nothing"}},
+      {"backend_given_to_validate",
+       {"validate", "--model", "two_body", "--backend", "dual", "--backends", "variational", "--state", leo_state,
+        "--tof", "600", "--json", "out.json"},
+       {"--backend is an option of `sens propagate`, not of `sens validate`; validate takes --backends B1,B2,..."}},
+      {"max_steps_zero",
+       propagate_with({"--max-steps", "0"}),
+       {"--max-steps must be a positive integer, but '0' was given"}},
+      {"max_steps_not_a_number",
+       propagate_with({"--max-steps", "1e3"}),
+       {"--max-steps must be a positive integer, but '1e3' was given"}},
   };
 }
 
@@ -508,7 +529,10 @@ TEST(Cli, UnwritableOutputPath) {
   const CliRun r = run_cli(
       propagate_two_body({"--state", leo_state, "--tof", "600", "--json", "/nonexistent/out.json"}), dir.path());
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "sens: error: cannot write '/nonexistent/out.json': the folder does not exist or is not writable\n");
+  EXPECT_EQ(r.err,
+            "sens: error: --json: cannot write '/nonexistent/out.json': folder '/nonexistent': No such file or "
+            "directory\n");
+  EXPECT_TRUE(dir.entries().empty());
 }
 
 }  // namespace
