@@ -96,3 +96,9 @@ add_test(NAME CliOutputSlow.EightConcurrentWriters300Rounds
          COMMAND test_engine_cli --gtest_filter=CliOutput.EightConcurrentWritersOfOnePath)
 set_tests_properties(CliOutputSlow.EightConcurrentWriters300Rounds PROPERTIES
   LABELS slow ENVIRONMENT "SENS_PLUGIN_PATH=;SENS_TEST_CONCURRENT_ROUNDS=300" TIMEOUT 1200)
+
+# The README's first command builds only the tool and the plugins (target sens_tools, apps/).
+add_test(NAME Repository.ToolsTargetBuildsOnlyTheToolAndPlugins
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
+                 -DGENERATOR=${CMAKE_GENERATOR} -DNINJA=${CMAKE_MAKE_PROGRAM}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tools_target.cmake)

@@ -1,0 +1,30 @@
+# The README's first command builds the target sens_tools, which is the `sens` tool and the plugins
+# and nothing else (no test, no benchmark, no GoogleTest): issue 15, item 20.
+# -DSOURCE_DIR=<repository> -DBINARY_DIR=<build tree> -DGENERATOR=<CMAKE_GENERATOR> [-DNINJA=<ninja>]
+file(READ "${SOURCE_DIR}/README.md" readme)
+string(FIND "${readme}" "```sh\n" start)
+string(SUBSTRING "${readme}" ${start} 600 first_block)
+string(FIND "${first_block}" "cmake --build build --target sens_tools &&" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "README.md: the first command does not build `--target sens_tools`:\n${first_block}")
+endif()
+if(NOT GENERATOR STREQUAL "Ninja" OR NOT NINJA)
+  message(STATUS "not a Ninja build: the target's inputs are not checked")
+  return()
+endif()
+# The sources it builds from (ninja -t inputs: every input file, transitively).
+execute_process(COMMAND "${NINJA}" -C "${BINARY_DIR}" -t inputs sens_tools
+                OUTPUT_VARIABLE inputs RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ninja -t inputs sens_tools failed (${rc})")
+endif()
+foreach(expected "apps/sens/main.cpp" "plugins/models/two_body.cpp" "plugins/backends/variational.cpp")
+  string(FIND "${inputs}" "${expected}" found)
+  if(found EQUAL -1)
+    message(FATAL_ERROR "sens_tools does not build from ${expected}")
+  endif()
+endforeach()
+string(REGEX MATCHALL "[^\n]*(tests/|bench/|gtest|benchmark)[^\n]*" extra "${inputs}")
+if(extra)
+  message(FATAL_ERROR "sens_tools builds more than the tool and the plugins:\n${extra}")
+endif()
