@@ -102,21 +102,24 @@ std::string script(const std::string& title, const OcpRun& run, const ocp::OcpPr
       "set xlabel " + quoted(time_label(run)) + fmt::format("\nset xrange [{}:{}]\n", s.t0, s.tf);
   std::ostringstream g;
   g << "set terminal pngcairo size 1400,900 noenhanced\nset grid\nset key off\n";
+  // One panel: the interpolant as a line, the nodes as points, `extra` (more curves) after them.
+  auto panel = [&](const std::string& label, const std::string& col, const std::string& extra) {
+    g << "set title " << quoted(label) << "\nset ylabel " << quoted(label) << "\nplot 'interpolant.dat' u 1:" << col
+      << " w l lw 2, 'nodes.dat' u 1:" << col << " w p pt 7 ps 0.6" << extra << "\n";
+  };
   g << "set output 'states.png'\nset multiplot layout " << (c.ns + cols - 1) / cols << "," << cols << " title "
     << quoted(title + ": states (points: nodes, lines: interpolant)") << "\n"
     << xlabel;
   for (int k = 0; k < c.ns; ++k) {
     const auto [col, label] = axis(name_of(p.state_names, k, "x"), c.state(k));
-    g << "set title " << quoted(label) << "\nset ylabel " << quoted(label) << "\nplot 'interpolant.dat' u 1:" << col
-      << " w l lw 2, 'nodes.dat' u 1:" << col << " w p pt 7 ps 0.6\n";
+    panel(label, col, "");
   }
   g << "unset multiplot\n";
   g << "set output 'controls.png'\nset multiplot layout 1," << c.nc << " title " << quoted(title + ": controls") << "\n"
     << xlabel;
   for (int k = 0; k < c.nc; ++k) {
     const auto [col, label] = axis(name_of(p.control_names, k, "u"), c.control(k));
-    g << "set title " << quoted(label) << "\nset ylabel " << quoted(label) << "\nplot 'interpolant.dat' u 1:" << col
-      << " w l lw 2, 'nodes.dat' u 1:" << col << " w p pt 7 ps 0.6\n";
+    panel(label, col, "");
   }
   g << "unset multiplot\n";
   // The discrepancy spans many decades: a log scale, without the exact zero at t0.
@@ -143,9 +146,7 @@ std::string script(const std::string& title, const OcpRun& run, const ocp::OcpPr
         if (std::isfinite(pc.hi)) limits += fmt::format(", {} w l dt 2 lw 2", pc.hi);
         if (std::isfinite(pc.lo)) limits += fmt::format(", {} w l dt 2 lw 2", pc.lo);
       }
-      g << "set title " << quoted(label) << "\nset ylabel " << quoted(label)
-        << "\nplot 'interpolant.dat' u 1:" << c.output(o) << " w l lw 2, 'nodes.dat' u 1:" << c.output(o)
-        << " w p pt 7 ps 0.6" << limits << "\n";
+      panel(label, std::to_string(c.output(o)), limits);
     }
     g << "unset multiplot\n";
   }

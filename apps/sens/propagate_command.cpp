@@ -71,19 +71,12 @@ int run_propagate_command(const Registry& reg, const PropagateCommand& cmd) {
   const auto b = reg.load_backend(backend_path.string());
   Problem p = build_problem(*d, cmd.args);
   if (!b->computes(p.order)) throw unsupported_order(reg, *b, p.order);
-  ProgressMonitor monitor(cmd.args.progress);
-  p.monitor = &monitor;
+  // Cooperative to the end: a signal held back by the commit is only recorded; the outputs stand.
   const CooperativeScope cooperative;
-  Result r;
-  try {
-    r = sens::propagate(*d, *b, p);
-  } catch (const Error& e) {
-    monitor.finish();
-    if (e.kind() == ErrorKind::cancelled) check_interrupted(fmt::format("at t = {}", monitor.last_time()));
-    throw;
-  }
-  monitor.finish();
-  check_interrupted("after the propagation");
+  const Result r = run_monitored(cmd.args.progress, [&](Monitor& monitor) {
+    p.monitor = &monitor;
+    return sens::propagate(*d, *b, p);
+  });
 
   const std::string model_name(d->name()), backend_name(b->name());
   if (json) out.set_text(json_target, json_text(result_json(model_name, backend_name, p.x0, r)));

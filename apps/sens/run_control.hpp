@@ -13,7 +13,10 @@
 //     process at once.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <chrono>
+#include <sens/error.hpp>
 #include <sens/problem.hpp>
 #include <string>
 
@@ -66,5 +69,23 @@ class ProgressMonitor final : public Monitor {
   double m_t = 0.0;
   long m_calls = 0;
 };
+
+// Runs `work(monitor)` (a propagation or a validation whose Problem::monitor is `monitor`) with the
+// progress line of ProgressMonitor(progress); a run that a signal cancelled becomes Interrupted,
+// naming where it stopped. Call it inside a CooperativeScope.
+template <class Work>
+auto run_monitored(bool progress, Work&& work) {
+  ProgressMonitor monitor(progress);
+  try {
+    auto result = work(monitor);
+    monitor.finish();
+    check_interrupted("after the propagation");
+    return result;
+  } catch (const Error& e) {
+    monitor.finish();
+    if (e.kind() == ErrorKind::cancelled) check_interrupted(fmt::format("at t = {}", monitor.last_time()));
+    throw;
+  }
+}
 
 }  // namespace sens::cli

@@ -193,19 +193,12 @@ int run_validate_command(const Registry& reg, const ValidateCommand& cmd) {
   }
   if (loaded.empty()) throw Error(ErrorKind::plugin, "none of the backends could be loaded");
   Problem p = build_problem(*d, cmd.args);
-  ProgressMonitor monitor(cmd.args.progress);
-  p.monitor = &monitor;
+  // Cooperative to the end: a signal held back by the commit is only recorded; the outputs stand.
   const CooperativeScope cooperative;
-  ValidationReport report;
-  try {
-    report = validate_backends(*d, loaded, p, options);
-  } catch (const Error& e) {
-    monitor.finish();
-    if (e.kind() == ErrorKind::cancelled) check_interrupted(fmt::format("at t = {}", monitor.last_time()));
-    throw;
-  }
-  monitor.finish();
-  check_interrupted("after the propagations");
+  ValidationReport report = run_monitored(cmd.args.progress, [&](Monitor& monitor) {
+    p.monitor = &monitor;
+    return validate_backends(*d, loaded, p, options);
+  });
 
   // The backends that did not load, as failed rows in their places.
   std::vector<BackendValidation> rows;

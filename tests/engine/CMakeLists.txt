@@ -32,42 +32,28 @@ foreach(bad abi999 abi_next_short noentry createfails badkind incomplete decay e
   list(APPEND sens_engine_bad_plugins ${target})
 endforeach()
 
-# And a backend that is wrong on purpose (claims to be exact, perturbs the STM), for validate's
-# mismatch path.
-add_library(sens_test_bad_plugin_skewed MODULE bad_plugins/skewed.cpp)
-target_link_libraries(sens_test_bad_plugin_skewed PRIVATE sens_core sens_flags sens_backend_impl_variational)
-set_target_properties(sens_test_bad_plugin_skewed PROPERTIES
-  PREFIX ""
-  OUTPUT_NAME "sens-backend-skewed"
-  LIBRARY_OUTPUT_DIRECTORY "${SENS_ENGINE_BAD_PLUGIN_DIR}"
-  BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
-list(APPEND sens_engine_bad_plugins sens_test_bad_plugin_skewed)
-
-# `defective`: variational with one defect chosen by its option `defect` (bad_plugins/defective.cpp).
-add_library(sens_test_bad_plugin_defective MODULE bad_plugins/defective.cpp)
-target_link_libraries(sens_test_bad_plugin_defective PRIVATE sens_core sens_flags sens_backend_impl_variational)
-set_target_properties(sens_test_bad_plugin_defective PROPERTIES
-  PREFIX ""
-  OUTPUT_NAME "sens-backend-defective"
-  LIBRARY_OUTPUT_DIRECTORY "${SENS_ENGINE_BAD_PLUGIN_DIR}"
-  BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
-list(APPEND sens_engine_bad_plugins sens_test_bad_plugin_defective)
-
-# Models whose Dynamics reports a state dimension of 0 or -1.
-foreach(dims "nostate;0" "negstate;-1")
-  list(GET dims 0 name)
-  list(GET dims 1 dim)
+# Test plugins built against libsens (C++ objects): sens-<kind>-<name>.so from <source>.
+function(sens_add_test_plugin kind name source)
+  cmake_parse_arguments(ARG "" "" "LIBRARIES;DEFINITIONS" ${ARGN})
   set(target sens_test_bad_plugin_${name})
-  add_library(${target} MODULE bad_plugins/baddims.cpp)
-  target_compile_definitions(${target} PRIVATE SENS_TEST_MODEL_NAME="${name}" SENS_TEST_STATE_DIM=${dim})
-  target_link_libraries(${target} PRIVATE sens_core sens_flags)
+  add_library(${target} MODULE ${source})
+  target_link_libraries(${target} PRIVATE sens_core sens_flags ${ARG_LIBRARIES})
+  target_compile_definitions(${target} PRIVATE ${ARG_DEFINITIONS})
   set_target_properties(${target} PROPERTIES
     PREFIX ""
-    OUTPUT_NAME "sens-model-${name}"
+    OUTPUT_NAME "sens-${kind}-${name}"
     LIBRARY_OUTPUT_DIRECTORY "${SENS_ENGINE_BAD_PLUGIN_DIR}"
     BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
-  list(APPEND sens_engine_bad_plugins ${target})
-endforeach()
+  set(sens_engine_bad_plugins ${sens_engine_bad_plugins} ${target} PARENT_SCOPE)
+endfunction()
+
+# A backend that is wrong on purpose (claims to be exact, perturbs the STM), for validate's
+# mismatch path; `defective`, variational with one defect chosen by its option `defect`.
+sens_add_test_plugin(backend skewed bad_plugins/skewed.cpp LIBRARIES sens_backend_impl_variational)
+sens_add_test_plugin(backend defective bad_plugins/defective.cpp LIBRARIES sens_backend_impl_variational)
+# Models whose Dynamics reports a state dimension of 0 or -1.
+sens_add_test_plugin(model nostate bad_plugins/baddims.cpp DEFINITIONS SENS_TEST_MODEL_NAME="nostate" SENS_TEST_STATE_DIM=0)
+sens_add_test_plugin(model negstate bad_plugins/baddims.cpp DEFINITIONS SENS_TEST_MODEL_NAME="negstate" SENS_TEST_STATE_DIM=-1)
 
 get_property(sens_engine_plugin_targets GLOBAL PROPERTY SENS_PLUGIN_TARGETS)
 
