@@ -24,6 +24,11 @@ class BadDims final : public sens::Dynamics {
   int state_dim() const override { return SENS_TEST_STATE_DIM; }
   int control_dim() const override { return 0; }
   sens::StateLayout layout() const override { return m_inner.layout(); }
+  std::string state_name(int i) const override { return m_inner.state_name(i); }
+  std::string state_unit(int i) const override { return m_inner.state_unit(i); }
+  std::string control_name(int j) const override { return m_inner.control_name(j); }
+  std::string control_unit(int j) const override { return m_inner.control_unit(j); }
+  bool parameter_derivatives() const override { return false; }
   std::span<const sens::ParamSpec> parameter_specs() const override { return {}; }
   std::string_view device_source() const override { return {}; }
   std::string_view device_type_name() const override { return {}; }
@@ -36,6 +41,10 @@ class BadDims final : public sens::Dynamics {
   void outputs(double, const S*, const S*, const double*, S*) const override {}
   SENS_FOR_EACH_SCALAR(SENS_FORWARD)
 #undef SENS_FORWARD
+#define SENS_FORWARD_P(S) \
+  void rhs(double t, const S* x, const S* u, const S* p, S* dxdt) const override { m_inner.rhs(t, x, u, p, dxdt); }
+  SENS_FOR_EACH_DERIVATIVE_SCALAR(SENS_FORWARD_P)
+#undef SENS_FORWARD_P
 
  private:
   sens::ModelDynamics<One> m_inner;
