@@ -75,7 +75,9 @@ int run_propagate_command(const Registry& reg, const PropagateCommand& cmd) {
   const CooperativeScope cooperative;
   const Result r = run_monitored(cmd.args.progress, [&](Monitor& monitor) {
     p.monitor = &monitor;
-    return sens::propagate(*d, *b, p);
+    Result res = sens::propagate(*d, *b, p);
+    res.throw_if_failed();  // a numerical failure is an error of the command (exit 1, no output)
+    return res;
   });
 
   const std::string model_name(d->name()), backend_name(b->name());

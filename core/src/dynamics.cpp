@@ -63,6 +63,10 @@ void set_parameter(Problem& p, const Dynamics& d, std::string_view name, double 
   p.params[static_cast<std::size_t>(i)] = value;
 }
 
+void Result::throw_if_failed() const {
+  if (!ok()) throw IntegrationError(status, t_end, message);
+}
+
 std::vector<int> wrt_indices(const Dynamics& d, const Problem& p) {
   std::vector<int> out;
   for (const std::string& name : p.wrt) out.push_back(parameter_index(d, name));

@@ -35,8 +35,10 @@ std::string entry_name(std::size_t flat, std::span<const std::size_t> extents) {
   return s;
 }
 
-// What a backend returned: the sizes its dimension and order imply, finite values throughout.
-void check_result(const SensitivityBackend& b, const Dynamics& d, const Problem& p, const Result& r) {
+// What a backend returned: the sizes its dimension and order imply (a broken backend is an
+// Error(plugin)), finite values throughout (else the result becomes a non_finite failure naming the
+// entry, its arrays cleared). A partial result (status not success) is checked for what it holds.
+void check_result(const SensitivityBackend& b, const Dynamics& d, const Problem& p, Result& r) {
   const auto n = static_cast<std::size_t>(d.state_dim());
   const auto m = static_cast<std::size_t>(d.control_dim());
   struct Part {
@@ -56,6 +58,7 @@ void check_result(const SensitivityBackend& b, const Dynamics& d, const Problem&
   for (const Part& part : parts) {
     std::size_t expected = 1;
     for (std::size_t e : part.extents) expected *= e;
+    if (!r.ok() && part.values.empty()) continue;
     if (part.values.size() != expected) {
       throw Error(ErrorKind::plugin,
                   fmt::format("backend '{}' returned {} values of {} for model '{}' at order {}, but {} were expected "
@@ -65,10 +68,16 @@ void check_result(const SensitivityBackend& b, const Dynamics& d, const Problem&
     }
     for (std::size_t i = 0; i < expected; ++i) {
       if (!std::isfinite(part.values[i])) {
-        throw Error(
-            ErrorKind::integration,
+        const std::string what =
             fmt::format("{}: the propagation from t = {:.17g} to tf = {:.17g} gave a non-finite {} entry {} = {}",
-                        b.name(), p.t0, p.tf, part.name, entry_name(i, part.extents), part.values[i]));
+                        b.name(), p.t0, p.tf, part.name, entry_name(i, part.extents), part.values[i]);
+        if (r.ok()) {
+          r.status = IntegrationStatus::non_finite;
+          r.message = what;
+        }
+        for (std::vector<double>* v : {&r.xf, &r.stm, &r.stt, &r.dxf_du, &r.dxf_dp, &r.d2xf_dz2})
+          if (v != &r.xf || part.name == std::string("xf")) v->clear();
+        return;
       }
     }
   }
@@ -162,6 +171,17 @@ Result propagate(const Dynamics& d, const SensitivityBackend& b, const Problem& 
     } else {
       r = b.run(d, p);
     }
+  } catch (const IntegrationError& e) {  // a numerical outcome without a partial result
+    r = Result{};
+    r.n = d.state_dim();
+    r.m = d.control_dim();
+    r.q = static_cast<int>(p.wrt.size());
+    r.order = p.order;
+    r.t0 = p.t0;
+    r.tf = p.tf;
+    r.status = e.status();
+    r.message = e.what();
+    r.t_end = e.t_end();
   } catch (const Error&) {
     throw;
   } catch (const std::bad_alloc&) {
@@ -172,6 +192,7 @@ Result propagate(const Dynamics& d, const SensitivityBackend& b, const Problem& 
     throw Error(ErrorKind::plugin, fmt::format("backend '{}' threw something that is not an exception", b.name()));
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (r.ok()) r.t_end = p.tf;
   check_result(b, d, p, r);
   return r;
 }

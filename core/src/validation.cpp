@@ -152,6 +152,7 @@ ValidationReport validate_backends(const Dynamics& d,
     if (problems[i].order < 0) continue;
     try {
       results[i] = propagate(d, *backends[i], problems[i]);
+      results[i].throw_if_failed();
       row.order = results[i].order;
       row.seconds = results[i].seconds;
       row.steps = results[i].steps;

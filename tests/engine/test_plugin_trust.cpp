@@ -125,8 +125,12 @@ TEST(PluginTrust, TheEngineReportsABrokenBackend) {
   expect_error([&] { (void)propagate(*d, *b, p); }, ErrorKind::plugin,
                "backend 'defective' threw something that is not an exception");
   p.options["defect"] = "nan_stm";
-  expect_error([&] { (void)propagate(*d, *b, p); }, ErrorKind::integration,
-               "defective: the propagation from t = 0 to tf = 60 gave a non-finite stm entry [0][1] = nan");
+  // A non-finite entry is a numerical failure: a status naming the entry, the arrays cleared.
+  const Result r = propagate(*d, *b, p);
+  EXPECT_EQ(r.status, IntegrationStatus::non_finite);
+  EXPECT_EQ(r.message, "defective: the propagation from t = 0 to tf = 60 gave a non-finite stm entry [0][1] = nan");
+  EXPECT_TRUE(r.stm.empty());
+  expect_error([&] { r.throw_if_failed(); }, ErrorKind::integration, r.message);
 }
 
 }  // namespace

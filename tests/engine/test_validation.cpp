@@ -317,7 +317,8 @@ TEST(EngineIntegration, BlowupIsAStepSizeUnderflowNearTheSingularity) {
     p.x0 = {1.0};
     p.tf = 2.0;
     p.order = order;
-    const std::string msg = error_message([&] { (void)sens::propagate(d, variational, p); }, ErrorKind::integration);
+    const std::string msg =
+        error_message([&] { sens::propagate(d, variational, p).throw_if_failed(); }, ErrorKind::integration);
     EXPECT_EQ(msg.rfind("variational: step-size underflow at t = ", 0), 0u) << msg;
     EXPECT_NE(msg.find("while integrating from 0 to 2"), std::string::npos) << msg;
     const double t = time_in(msg);
@@ -332,7 +333,8 @@ TEST(EngineIntegration, NonFiniteRightHandSideSaysWhen) {
   p.x0 = {0.0};
   p.tf = 2.0;
   p.order = 1;
-  const std::string msg = error_message([&] { (void)sens::propagate(d, variational, p); }, ErrorKind::integration);
+  const std::string msg =
+      error_message([&] { sens::propagate(d, variational, p).throw_if_failed(); }, ErrorKind::integration);
   EXPECT_EQ(
       msg.rfind("variational: the right-hand side or the sensitivities became non-finite (NaN or infinity) at t = ", 0),
       0u)
@@ -346,7 +348,7 @@ TEST(EngineIntegration, NonFiniteRightHandSideSaysWhen) {
   q.tf = 5.0;
   for (int order : {0, 1, 2}) {
     q.order = order;
-    expect_error([&] { (void)sens::propagate(nan_model, variational, q); }, ErrorKind::integration,
+    expect_error([&] { sens::propagate(nan_model, variational, q).throw_if_failed(); }, ErrorKind::integration,
                  "variational: the right-hand side or the sensitivities became non-finite (NaN or infinity) at t = 3 "
                  "while integrating "
                  "from 3 to 5");
@@ -357,7 +359,7 @@ TEST(EngineIntegration, TooManySteps) {
   Problem p = leo_problem(86400.0);
   p.integrator.max_steps = 10;
   const std::string msg =
-      error_message([&] { (void)sens::propagate(two_body(), variational, p); }, ErrorKind::integration);
+      error_message([&] { sens::propagate(two_body(), variational, p).throw_if_failed(); }, ErrorKind::integration);
   EXPECT_EQ(msg.rfind("variational: too many steps (", 0), 0u) << msg;
   EXPECT_NE(msg.find("while integrating from 0 to 86400"), std::string::npos) << msg;
   // "(A accepted, R rejected)" with A + R == max_steps.
@@ -378,7 +380,7 @@ TEST(EngineIntegration, FreeFallIntoTheCentreFails) {
   p.tf = 3000.0;
   const double t_hit = std::numbers::pi / 2.0 * std::sqrt(7000.0 * 7000.0 * 7000.0 / (2.0 * mu_earth));
   const std::string msg =
-      error_message([&] { (void)sens::propagate(two_body(), variational, p); }, ErrorKind::integration);
+      error_message([&] { sens::propagate(two_body(), variational, p).throw_if_failed(); }, ErrorKind::integration);
   EXPECT_EQ(msg.rfind("variational: ", 0), 0u) << msg;
   EXPECT_NEAR(time_in(msg), t_hit, 1e-3 * t_hit) << msg;
 }
@@ -491,7 +493,7 @@ TEST(EngineMonitor, EveryBackendReportsProgressAndStopsWhenAsked) {
     StopAfter stop(3);
     p.monitor = &stop;
     try {
-      (void)sens::propagate(two_body(), *b, p);
+      sens::propagate(two_body(), *b, p).throw_if_failed();
       ADD_FAILURE() << "expected a cancellation";
     } catch (const Error& e) {
       EXPECT_EQ(e.kind(), ErrorKind::cancelled);
@@ -512,10 +514,60 @@ TEST(EngineIntegration, AZeroStartingStepIsAnImmediateUnderflow) {
   p.order = 0;
   p.integrator.atol = 1e-160;
   try {
-    (void)sens::propagate(two_body(), variational, p);
+    sens::propagate(two_body(), variational, p).throw_if_failed();
     ADD_FAILURE() << "expected a step-size underflow";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::integration);
     EXPECT_EQ(std::string(e.what()).rfind("variational: step-size underflow at t = 0 (step 0)", 0), 0u) << e.what();
   }
+}
+
+// A numerical failure is a status with the partial result, not an exception (issue 11, item 7).
+TEST(EngineIntegration, AFailureIsAStatusWithThePartialResultUpToIt) {
+  // Free fall from rest into the centre: a step-size underflow just before r = 0.
+  Problem p;
+  p.x0 = {7000.0, 0, 0, 0, 0, 0};
+  p.tf = 3000.0;
+  const double t_hit = std::numbers::pi / 2.0 * std::sqrt(7000.0 * 7000.0 * 7000.0 / (2.0 * mu_earth));
+  for (const auto* name : {"variational", "dual", "hyperdual", "complex-step", "finite-difference"}) {
+    SCOPED_TRACE(name);
+    const auto b = name == std::string("variational")         ? backends::variational::create()
+                   : name == std::string("dual")              ? backends::dual::create()
+                   : name == std::string("hyperdual")         ? backends::hyperdual::create()
+                   : name == std::string("finite-difference") ? backends::finite_difference::create()
+                                                              : backends::complex_step::create();
+    p.order = b->computes(2) ? 2 : 1;
+    Result r;
+    ASSERT_NO_THROW(r = sens::propagate(two_body(), *b, p));
+    EXPECT_FALSE(r.ok());
+    EXPECT_EQ(r.status, IntegrationStatus::step_size_underflow);
+    EXPECT_EQ(r.message.rfind(std::string(name) + ": step-size underflow at t = ", 0), 0u) << r.message;
+    EXPECT_NEAR(r.t_end, t_hit, 1e-3 * t_hit);
+    EXPECT_LT(r.t_end, t_hit);
+    // The state where it stopped: fallen almost to the centre, still on the x axis.
+    ASSERT_EQ(r.xf.size(), 6u);
+    EXPECT_LT(r.xf[0], 100.0);
+    EXPECT_GT(r.xf[0], 0.0);
+    if (name != std::string("finite-difference")) {  // and the derivatives up to there
+      ASSERT_EQ(r.stm.size(), 36u);
+      for (double v : r.stm) EXPECT_TRUE(std::isfinite(v));
+    }
+    try {
+      r.throw_if_failed();
+      ADD_FAILURE();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::integration);
+      EXPECT_EQ(std::string(e.what()), r.message);
+    }
+  }
+  // The partial results of the exact backends that integrate in the derivative scalar are the same
+  // arithmetic, so the same bits, as their full results are.
+  p.order = 1;
+  const Result rd = sens::propagate(two_body(), *backends::dual::create(), p);
+  const Result rv = sens::propagate(two_body(), *backends::variational::create(), p);
+  const Result rh = sens::propagate(two_body(), *backends::hyperdual::create(), p);
+  EXPECT_EQ(rd.t_end, rv.t_end);
+  EXPECT_EQ(rd.xf, rv.xf);
+  EXPECT_EQ(rd.stm, rv.stm);
+  EXPECT_EQ(rd.stm, rh.stm);
 }

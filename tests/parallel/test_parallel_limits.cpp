@@ -120,7 +120,7 @@ TEST(ParallelLimits, AWorkerFailureStopsTheIntegration) {
     M::reset();
     const auto p = oscillator(1e5, 1, {{"threads", "3"}, {"nsub", "16"}, {"reduce", reduce}});
     try {
-      (void)sens::propagate(model, par, p);
+      sens::propagate(model, par, p).throw_if_failed();
       ADD_FAILURE() << "no error, reduce " << reduce;
     } catch (const std::exception& e) {
       EXPECT_NE(std::string(e.what()).find("rhs refuses t > 5"), std::string::npos) << e.what();
@@ -154,7 +154,7 @@ TEST(ParallelLimits, AnIntegrationFailureSkipsTheQueuedMaps) {
     M::reset();
     const auto p = oscillator(1e5, 1, {{"threads", "3"}, {"nsub", "8"}, {"reduce", reduce}});
     try {
-      (void)sens::propagate(model, par, p);
+      sens::propagate(model, par, p).throw_if_failed();
       ADD_FAILURE() << "no error, reduce " << reduce;
     } catch (const sens::Error& e) {
       EXPECT_EQ(e.kind(), sens::ErrorKind::integration) << e.what();
@@ -187,7 +187,7 @@ TEST(ParallelLimits, TheMonitorCancelsThePropagation) {
     StopAt stop(100.0);
     p.monitor = &stop;
     try {
-      (void)sens::propagate(model, par, p);
+      sens::propagate(model, par, p).throw_if_failed();
       ADD_FAILURE() << "no cancellation, reduce " << reduce;
     } catch (const sens::Error& e) {
       EXPECT_EQ(e.kind(), sens::ErrorKind::cancelled) << e.what();

@@ -32,6 +32,7 @@ class Backend final : public SensitivityBackend {
     r.xf.resize(static_cast<std::size_t>(n));
     diff::complex_step_jacobian(map, w, n, z.data(), steps.data(), r.xf.data(), jac.data());
     store_jacobian(r, jac);
+    map.finish(r);
     return r;
   }
 };

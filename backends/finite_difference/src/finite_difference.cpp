@@ -54,6 +54,10 @@ class Backend final : public SensitivityBackend {
     const std::vector<double> z = map.nominal_inputs();
     r.xf = std::vector<double>(z.begin(), z.begin() + n);
     map(z.data(), r.xf.data());
+    if (map.failed()) {  // the nominal run failed: its state at t_end is the partial result
+      map.finish(r);
+      return r;
+    }
     r.steps = nominal_result.steps;
     r.rejected_steps = nominal_result.rejected_steps;
     if (p.record_mesh) {
@@ -94,6 +98,15 @@ class Backend final : public SensitivityBackend {
       r.diagnostics.push_back(text);
     }
     r.rhs_evaluations = nominal_result.rhs_evaluations;
+    if (map.failed()) {  // a perturbed run failed: the differences mean nothing
+      r.stm.clear();
+      r.dxf_du.clear();
+      r.dxf_dp.clear();
+      r.stt.clear();
+      r.d2xf_dz2.clear();
+      r.diagnostics.push_back("finite-difference: a perturbed run failed; only xf is given");
+    }
+    map.finish(r);
     return r;
   }
 };

@@ -43,6 +43,7 @@ class Backend final : public SensitivityBackend {
       store_jacobian(r, jac);
       if (p.order == 2) store_hessian(r, hess, w);
     }
+    map.finish(r);
     return r;
   }
 };

@@ -110,7 +110,11 @@ Result run_explicit(const Dynamics& d, const Problem& p) {
   for (int i = 0; i < L.n; ++i) y[L.phi() + i * L.w + i] = 1.0;  // Phi(t0) = [I 0], Psi(t0) = 0
   ExplicitRhs rhs(d, L, p);
   const IntegrationStats stats = integrate_state<double>(rhs, L.size(), L.n, p, y.data(), r);
-  require_success(variational::name, stats, p);
+  if (stats.status != IntegrationStatus::success) {  // the partial result: state and derivatives at t_end
+    r.status = stats.status;
+    r.message = std::string(variational::name) + ": " + describe_failure(stats, p.t0, p.tf);
+  }
+  r.t_end = stats.t_end;
   r.steps = stats.steps;
   r.rejected_steps = stats.rejected_steps;
   r.rhs_evaluations = stats.rhs_evaluations;
@@ -152,6 +156,7 @@ class Backend final : public SensitivityBackend {
     r.xf.resize(static_cast<std::size_t>(n));
     if (p.order == 0) {
       map(z.data(), r.xf.data());
+      map.finish(r);
       return r;
     }
     std::vector<double> jac(static_cast<std::size_t>(n) * w);
@@ -163,6 +168,7 @@ class Backend final : public SensitivityBackend {
       store_hessian(r, hess, w);
     }
     store_jacobian(r, jac);
+    map.finish(r);
     return r;
   }
 };

@@ -52,8 +52,7 @@ inline Result make_result(const Dynamics& d, const Problem& p) {
 // (Error(cancelled) when the problem's monitor stopped it).
 inline void require_success(std::string_view backend, const IntegrationStats& s, const Problem& p) {
   if (s.status != IntegrationStatus::success) {
-    throw Error(s.status == IntegrationStatus::cancelled ? ErrorKind::cancelled : ErrorKind::integration,
-                std::string(backend) + ": " + describe_failure(s, p.t0, p.tf));
+    throw IntegrationError(s.status, s.t_end, std::string(backend) + ": " + describe_failure(s, p.t0, p.tf));
   }
 }
 
@@ -107,7 +106,9 @@ IntegrationStats integrate_state(Rhs& f, int size, int n_err, const Problem& p, 
 // tf, adaptively (the step control on the real parts reproduces the state-only mesh), or replays
 // a recorded mesh (replay()). The first adaptive call records the mesh in the Result when the
 // problem asks for it; the step counts are those of the last call, the rhs evaluations of all of
-// them. A failed integration throws Error(integration) naming the backend and where it stopped.
+// them. A failed integration does not throw: xf holds the state (with its derivative parts) where
+// it stopped, the first failure is kept, and finish() puts it into the Result (status, message,
+// t_end), so that a backend returns the partial result up to the failure.
 class PropagationMap {
  public:
   PropagationMap(std::string_view backend, const Dynamics& d, const Problem& p, Result& r)
@@ -121,6 +122,14 @@ class PropagationMap {
     z.insert(z.end(), m_p.u.begin(), m_p.u.end());
     for (int k : m_wrt) z.push_back(m_p.params[static_cast<std::size_t>(k)]);
     return z;
+  }
+
+  [[nodiscard]] bool failed() const { return m_status != IntegrationStatus::success; }
+  // Records the outcome in the Result: status, message and t_end (tf on success).
+  void finish(Result& r) const {
+    r.status = m_status;
+    r.message = m_message;
+    r.t_end = failed() ? m_t_end : m_p.tf;
   }
 
   // From now on, replay the accepted steps (t_j, h_j) instead of adapting.
@@ -154,6 +163,7 @@ class PropagationMap {
   void integrate(F& f, const S* z, S* xf) {
     const int n = m_d.state_dim();
     for (int i = 0; i < n; ++i) xf[i] = z[i];
+    if (m_status == IntegrationStatus::cancelled) return;  // asked to stop: no further passes
     Rk87Workspace<S> ws(n);
     IntegrationStats stats;
     if (m_mesh_t != nullptr) {
@@ -170,7 +180,11 @@ class PropagationMap {
       auto obs = monitored(m_p, rk87::NoObserver{});
       stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
     }
-    require_success(m_backend, stats, m_p);
+    if (stats.status != IntegrationStatus::success && m_status == IntegrationStatus::success) {
+      m_status = stats.status;
+      m_t_end = stats.t_end;
+      m_message = m_backend + ": " + describe_failure(stats, m_p.t0, m_p.tf);
+    }
     m_r.steps = stats.steps;
     m_r.rejected_steps = stats.rejected_steps;
     m_r.rhs_evaluations += stats.rhs_evaluations;
@@ -182,6 +196,9 @@ class PropagationMap {
   const Problem& m_p;
   Result& m_r;
   std::vector<int> m_wrt;
+  IntegrationStatus m_status = IntegrationStatus::success;
+  double m_t_end = 0.0;
+  std::string m_message;
   const std::vector<double>* m_mesh_t = nullptr;
   const std::vector<double>* m_mesh_h = nullptr;
   bool m_recorded = false;

@@ -15,8 +15,10 @@ void validate(const Dynamics& dynamics, const SensitivityBackend& backend, const
 
 // validate(), then the backend's method with the parameters resolved (the model's defaults for an
 // empty Problem::params), then checks of what it returned: the sizes its dimension and order
-// imply, and finite values everywhere (a non-finite STM or STT entry is an Error(integration)
-// naming the entry and the final time). Result::seconds is the wall time of the propagation alone.
+// imply (a broken backend is an Error(plugin)), and finite values everywhere. Bad input throws;
+// a numerical failure (step-size underflow, too many steps, a non-finite value, a cancellation)
+// comes back in Result::status with its message and the partial result (see Result).
+// Result::seconds is the wall time of the propagation alone.
 // Safe to call from several threads at once with one dynamics and one backend object.
 [[nodiscard]] Result propagate(const Dynamics& dynamics, const SensitivityBackend& backend, const Problem& problem);
 

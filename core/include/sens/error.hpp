@@ -8,6 +8,7 @@
 #pragma once
 
 #include <sens/config.hpp>
+#include <sens/integrator/options.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -33,6 +34,23 @@ class Error : public std::runtime_error {
   ErrorKind m_kind;
 };
 
+// A numerical outcome of an integration (step-size underflow, too many steps, non-finite values,
+// a cancellation), as the backends throw it: sens::propagate turns it into Result::status, with the
+// partial result where the backend has one. Its kind is integration (cancelled for a cancellation).
+class IntegrationError final : public Error {
+ public:
+  IntegrationError(IntegrationStatus status, double t_end, const std::string& message);
+  ~IntegrationError() override;
+  [[nodiscard]] IntegrationStatus status() const noexcept { return m_status; }
+  [[nodiscard]] double t_end() const noexcept { return m_t_end; }
+
+ private:
+  IntegrationStatus m_status;
+  double m_t_end;
+};
+
 [[nodiscard]] const char* to_string(ErrorKind kind) noexcept;
+// "success", "step-size underflow", "too many steps", "non-finite", "cancelled".
+[[nodiscard]] const char* to_string(IntegrationStatus status) noexcept;
 
 SENS_END_NAMESPACE

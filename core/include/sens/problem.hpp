@@ -54,7 +54,20 @@ void set_parameter(Problem& problem, const Dynamics& dynamics, std::string_view 
 // when it is empty.
 [[nodiscard]] std::vector<double> parameter_values(const Dynamics& dynamics, const Problem& problem);
 
+// What a propagation gives. A numerical failure (step-size underflow, too many steps, non-finite
+// values, a cancellation) is not an exception: status says what happened, message says it in
+// words (naming where), t_end is where the integration stopped, and the arrays hold what the
+// backend had reached there: the state and, for the backends that integrate in the derivative
+// scalar (variational, dual, hyperdual), its derivatives at t_end; empty for the others. Misuse
+// (bad input, a missing plugin) throws sens::Error. ok() is status == success; throw_if_failed()
+// turns a failure into the IntegrationError it came from, for callers who prefer exceptions.
 struct Result {
+  IntegrationStatus status = IntegrationStatus::success;
+  std::string message;  // empty on success
+  double t_end = 0.0;   // tf on success
+  [[nodiscard]] bool ok() const noexcept { return status == IntegrationStatus::success; }
+  void throw_if_failed() const;
+
   int n = 0;  // state dimension
   int m = 0;  // control dimension
   int q = 0;  // parameters differentiated with respect to (Problem::wrt, in that order)
