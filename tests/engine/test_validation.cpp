@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -570,4 +571,26 @@ TEST(EngineIntegration, AFailureIsAStatusWithThePartialResultUpToIt) {
   EXPECT_EQ(rd.xf, rv.xf);
   EXPECT_EQ(rd.stm, rv.stm);
   EXPECT_EQ(rd.stm, rh.stm);
+}
+
+TEST(EngineResult, TypedViewsOfTheFlatArrays) {
+  Problem p = leo_problem(3000.0);
+  p.order = 2;
+  const Result r = sens::propagate(two_body(), *backends::hyperdual::create(), p);
+  ASSERT_TRUE(r.ok());
+  const auto phi = r.stm_matrix();
+  ASSERT_EQ(phi.rows(), 6);
+  ASSERT_EQ(phi.cols(), 6);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) EXPECT_EQ(phi(i, j), r.stm[static_cast<std::size_t>(i) * 6 + j]);
+  // The two-body flow is Hamiltonian: det Phi = 1.
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  EXPECT_NEAR(Mat6(phi).determinant(), 1.0, 1e-9);
+  for (int i = 0; i < 6; ++i) {
+    const auto slab = r.stt_slab(i);
+    EXPECT_EQ(slab(1, 2), r.stt_entry(i, 1, 2));
+    EXPECT_EQ((slab - slab.transpose()).cwiseAbs().maxCoeff(), 0.0);  // d2/dx_j dx_k = d2/dx_k dx_j
+  }
+  EXPECT_EQ(r.xf_vector()(0), r.xf[0]);
+  EXPECT_EQ(r.dxf_du_matrix().size(), 0);  // no controls
 }

@@ -1,6 +1,8 @@
 // sens: what a propagation is asked to do (Problem) and what it returns (Result).
 #pragma once
 
+#include <Eigen/Core>
+#include <cstddef>
 #include <map>
 #include <sens/config.hpp>
 #include <sens/integrator/options.hpp>
@@ -88,6 +90,26 @@ struct Result {
   double seconds = 0.0;                // the propagation alone (filled by sens::propagate)
   std::vector<double> mesh_t, mesh_h;  // the accepted steps, when Problem::record_mesh
   std::vector<std::string> diagnostics;
+
+  // Typed views of the flat arrays above (valid while the Result lives and is not resized).
+  using MatrixView = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  [[nodiscard]] Eigen::Map<const Eigen::VectorXd> xf_vector() const {
+    return {xf.data(), static_cast<Eigen::Index>(xf.size())};
+  }
+  [[nodiscard]] MatrixView stm_matrix() const { return view(stm, n, n); }        // d xf / d x0, n x n
+  [[nodiscard]] MatrixView dxf_du_matrix() const { return view(dxf_du, n, m); }  // n x m
+  [[nodiscard]] MatrixView dxf_dp_matrix() const { return view(dxf_dp, n, q); }  // n x q
+  // d2 xf_i / dx0_j dx0_k; no bounds check beyond the debug assertions of std::vector.
+  [[nodiscard]] double stt_entry(int i, int j, int k) const {
+    return stt[(static_cast<std::size_t>(i) * n + j) * n + k];
+  }
+  // The n x n slab d2 xf_i / dx0 dx0 (symmetric).
+  [[nodiscard]] MatrixView stt_slab(int i) const { return {stt.data() + static_cast<std::size_t>(i) * n * n, n, n}; }
+
+ private:
+  static MatrixView view(const std::vector<double>& v, int rows, int cols) {
+    return {v.empty() ? nullptr : v.data(), v.empty() ? 0 : rows, v.empty() ? 0 : cols};
+  }
 };
 
 SENS_END_NAMESPACE
