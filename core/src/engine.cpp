@@ -129,6 +129,25 @@ void validate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) 
                   fmt::format("backend '{}' does not compute derivatives with respect to parameters (wrt)", b.name()));
     }
   }
+  if (!p.times.empty()) {
+    if (!b.info().times)
+      throw Error(ErrorKind::unsupported,
+                  fmt::format("backend '{}' does not give outputs along the way (times)", b.name()));
+    const double dir = p.tf >= p.t0 ? 1.0 : -1.0;
+    for (std::size_t k = 0; k < p.times.size(); ++k) {
+      const double t = p.times[k];
+      if (!std::isfinite(t) || dir * (t - p.t0) < 0.0 || dir * (t - p.tf) > 0.0) {
+        throw Error(ErrorKind::invalid_input,
+                    fmt::format("output time {} ({}) must lie between t0 = {} and tf = {}", k, t, p.t0, p.tf));
+      }
+      if (k > 0 && !(dir * (t - p.times[k - 1]) > 0.0)) {
+        throw Error(ErrorKind::invalid_input,
+                    fmt::format("output times must run from t0 towards tf without repeating, but time {} ({}) "
+                                "follows {}",
+                                k, t, p.times[k - 1]));
+      }
+    }
+  }
   if (!std::isfinite(p.t0))
     throw Error(ErrorKind::invalid_input, fmt::format("t0 must be finite, but a value of {} was given", p.t0));
   if (!std::isfinite(p.tf))

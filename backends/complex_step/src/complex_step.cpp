@@ -18,6 +18,7 @@ class Backend final : public SensitivityBackend {
                             {1},
                             true,
                             {{"step", "1e-30", "imaginary perturbation h (relative to max(|z_j|, 1))"}},
+                            true,
                             true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
@@ -25,13 +26,15 @@ class Backend final : public SensitivityBackend {
     const double step = opts.real("step", 1e-300, 1e-2);
     Result r = make_result(d, p);
     PropagationMap map(complex_step::name, d, p, r);
-    const int n = map.outputs(), w = map.inputs();
+    const int ny = map.outputs(), w = map.inputs();
     const std::vector<double> z = map.nominal_inputs();
-    std::vector<double> steps(static_cast<std::size_t>(w)), jac(static_cast<std::size_t>(n) * w);
+    std::vector<double> steps(static_cast<std::size_t>(w)), y(static_cast<std::size_t>(ny)),
+        jac(static_cast<std::size_t>(ny) * w);
     for (int k = 0; k < w; ++k) steps[k] = step * std::max(std::abs(z[k]), 1.0);
-    r.xf.resize(static_cast<std::size_t>(n));
-    diff::complex_step_jacobian(map, w, n, z.data(), steps.data(), r.xf.data(), jac.data());
+    diff::complex_step_jacobian(map, w, ny, z.data(), steps.data(), y.data(), jac.data());
+    r.xf.assign(y.begin(), y.begin() + r.n);
     store_jacobian(r, jac);
+    store_outputs(r, p, map.outputs_reached(), y, &jac, nullptr, 0);
     map.finish(r);
     return r;
   }

@@ -10,18 +10,19 @@ namespace {
 
 class Backend final : public SensitivityBackend {
  public:
-  Backend() : SensitivityBackend({dual::name, dual::description, {1}, true, {}, true}) {}
+  Backend() : SensitivityBackend({dual::name, dual::description, {1}, true, {}, true, true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
     (void)OptionValues(*this, p.options);  // refuses unknown options
     Result r = make_result(d, p);
     PropagationMap map(dual::name, d, p, r);
-    const int n = map.outputs(), w = map.inputs();
+    const int ny = map.outputs(), w = map.inputs();
     const std::vector<double> z = map.nominal_inputs();
-    std::vector<double> jac(static_cast<std::size_t>(n) * w);
-    r.xf.resize(static_cast<std::size_t>(n));
-    diff::dual_jacobian(map, w, n, z.data(), r.xf.data(), jac.data());
+    std::vector<double> y(static_cast<std::size_t>(ny)), jac(static_cast<std::size_t>(ny) * w);
+    diff::dual_jacobian(map, w, ny, z.data(), y.data(), jac.data());
+    r.xf.assign(y.begin(), y.begin() + r.n);
     store_jacobian(r, jac);
+    store_outputs(r, p, map.outputs_reached(), y, &jac, nullptr, 0);
     map.finish(r);
     return r;
   }

@@ -29,6 +29,7 @@ class Backend final : public SensitivityBackend {
                "neighbours (second derivatives: that step times eps^(-1/((p+1)(p+2))))"},
               {"mesh", "frozen",
                "frozen: perturbed runs replay the nominal mesh; adaptive: they re-run the step control"}},
+             true,
              true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
@@ -45,15 +46,17 @@ class Backend final : public SensitivityBackend {
     const double fixed_step = auto_step ? 0.0 : opts.real("step", 1e-300, 1.0);
 
     Result r = make_result(d, p);
-    const int n = r.n, w = n + r.m + r.q;
+    const int w = r.n + r.m + r.q;
     // The nominal run records the mesh that the perturbed runs of mesh=frozen replay.
     Problem nominal = p;
     nominal.record_mesh = true;
     Result nominal_result = make_result(d, p);
     PropagationMap map(finite_difference::name, d, nominal, nominal_result);
     const std::vector<double> z = map.nominal_inputs();
-    r.xf = std::vector<double>(z.begin(), z.begin() + n);
-    map(z.data(), r.xf.data());
+    const int ny = map.outputs();  // xf and the states at the output times
+    std::vector<double> y(static_cast<std::size_t>(ny));
+    map(z.data(), y.data());
+    r.xf.assign(y.begin(), y.begin() + r.n);
     if (map.failed()) {  // the nominal run failed: its state at t_end is the partial result
       map.finish(r);
       return r;
@@ -71,27 +74,28 @@ class Backend final : public SensitivityBackend {
     // long propagation is far from (the seed orbit's best CD5 step over 49 revolutions is ~100x
     // smaller), so it is only where the search starts.
     std::vector<double> h1(static_cast<std::size_t>(w)), h2(static_cast<std::size_t>(w));
-    std::vector<double> jac(static_cast<std::size_t>(n) * w);
+    std::vector<double> jac(static_cast<std::size_t>(ny) * w), hess;
     if (auto_step) {
       for (int k = 0; k < w; ++k) h1[k] = diff::default_relative_step(st, 1) * std::max(std::abs(z[k]), 1.0);
-      diff::central_jacobian_search(map, st, w, n, z.data(), h1.data(), 9, 1.0 / std::sqrt(10.0), jac.data(),
+      diff::central_jacobian_search(map, st, w, ny, z.data(), h1.data(), 9, 1.0 / std::sqrt(10.0), jac.data(),
                                     h1.data());
       const double second_over_first = diff::default_relative_step(st, 2) / diff::default_relative_step(st, 1);
       for (int k = 0; k < w; ++k) h2[k] = diff::representable_step(z[k], h1[k] * second_over_first);
     } else {
       for (int k = 0; k < w; ++k) h1[k] = h2[k] = fixed_step * std::max(std::abs(z[k]), 1.0);
-      diff::central_jacobian(map, st, w, n, z.data(), h1.data(), jac.data());
+      diff::central_jacobian(map, st, w, ny, z.data(), h1.data(), jac.data());
     }
     store_jacobian(r, jac);
+    const int w2 = second_order_inputs(r);
     if (p.order == 2) {
-      // The STT over x0: the centre of the pure stencils is F(z0) on the same map as the others.
-      std::vector<double> centre(r.xf);
+      // The centre of the pure stencils is F(z0) on the same map as the others.
+      std::vector<double> centre(y);
       if (frozen) map(z.data(), centre.data());
-      const int w2 = second_order_inputs(r);
-      std::vector<double> hess(static_cast<std::size_t>(n) * w2 * w2);
-      diff::central_hessian(map, st, w, w2, n, z.data(), h2.data(), centre.data(), hess.data());
+      hess.resize(static_cast<std::size_t>(ny) * w2 * w2);
+      diff::central_hessian(map, st, w, w2, ny, z.data(), h2.data(), centre.data(), hess.data());
       store_hessian(r, hess, w2);
     }
+    store_outputs(r, p, map.outputs_reached(), y, &jac, p.order == 2 ? &hess : nullptr, w2);
     if (auto_step) {
       std::string text = "finite-difference: steps (relative to max(|z_j|, 1)) chosen by the search:";
       for (int k = 0; k < w; ++k) text += fmt::format(" {:.1e}", h1[k] / std::max(std::abs(z[k]), 1.0));
@@ -104,6 +108,7 @@ class Backend final : public SensitivityBackend {
       r.dxf_dp.clear();
       r.stt.clear();
       r.d2xf_dz2.clear();
+      r.outputs.clear();
       r.diagnostics.push_back("finite-difference: a perturbed run failed; only xf is given");
     }
     map.finish(r);

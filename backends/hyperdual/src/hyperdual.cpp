@@ -18,6 +18,7 @@ class Backend final : public SensitivityBackend {
                             {{"mode", "vector",
                               "vector: one propagation in HyperDual<n+m> gives the whole tensor; "
                               "pairs: the paper's four-part hyper-dual number, one propagation per (j,k), j <= k"}},
+                            true,
                             true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
@@ -25,24 +26,24 @@ class Backend final : public SensitivityBackend {
     const bool pairs = opts.choice("mode", {"vector", "pairs"}) == "pairs";
     Result r = make_result(d, p);
     PropagationMap map(hyperdual::name, d, p, r);
-    const int n = map.outputs(), w = map.inputs();
+    const int ny = map.outputs(), w = map.inputs();
     const std::vector<double> z = map.nominal_inputs();
-    std::vector<double> jac(static_cast<std::size_t>(n) * w);
-    r.xf.resize(static_cast<std::size_t>(n));
+    std::vector<double> y(static_cast<std::size_t>(ny)), jac(static_cast<std::size_t>(ny) * w), hess;
+    int w2 = w;
     if (pairs) {
       // One run per input for the first derivatives, plus w2(w2-1)/2 pair runs for the second
-      // (w2: the state, or all inputs when there are controls or wrt parameters).
-      const int w2 = second_order_inputs(r);
-      std::vector<double> hess(p.order == 2 ? static_cast<std::size_t>(n) * w2 * w2 : 0);
-      diff::hyperpair_derivatives(map, w, n, z.data(), p.order, w2, r.xf.data(), jac.data(), hess.data());
-      store_jacobian(r, jac);
-      if (p.order == 2) store_hessian(r, hess, w2);
+      // (w2: all inputs; that is the state alone without controls or wrt parameters).
+      w2 = second_order_inputs(r);
+      hess.resize(p.order == 2 ? static_cast<std::size_t>(ny) * w2 * w2 : 0);
+      diff::hyperpair_derivatives(map, w, ny, z.data(), p.order, w2, y.data(), jac.data(), hess.data());
     } else {
-      std::vector<double> hess(static_cast<std::size_t>(n) * w * w);
-      diff::hyperdual_hessian(map, w, n, z.data(), r.xf.data(), jac.data(), hess.data());
-      store_jacobian(r, jac);
-      if (p.order == 2) store_hessian(r, hess, w);
+      hess.resize(static_cast<std::size_t>(ny) * w * w);
+      diff::hyperdual_hessian(map, w, ny, z.data(), y.data(), jac.data(), hess.data());
     }
+    r.xf.assign(y.begin(), y.begin() + r.n);
+    store_jacobian(r, jac);
+    if (p.order == 2) store_hessian(r, hess, w2);
+    store_outputs(r, p, map.outputs_reached(), y, &jac, p.order == 2 ? &hess : nullptr, w2);
     map.finish(r);
     return r;
   }

@@ -101,6 +101,22 @@ class ExplicitRhs {
   std::vector<double> m_z, m_fz, m_fzz, m_e, m_mat;
 };
 
+// The state and its derivatives out of the augmented state y (see Layout) into a Result or Output.
+template <class T>
+void extract(const Layout& L, const double* y, T& target) {
+  target.xf.assign(y, y + L.n);
+  store_jacobian_into(target, L.n, L.m, L.q, y + L.phi());
+  if (L.order == 2) {
+    const int T2 = tri(L.w);
+    std::vector<double> hess(static_cast<std::size_t>(L.n) * L.w * L.w);
+    for (int i = 0; i < L.n; ++i)
+      for (int j = 0; j < L.w; ++j)
+        for (int k = 0; k < L.w; ++k)
+          hess[(static_cast<std::size_t>(i) * L.w + j) * L.w + k] = y[L.psi() + i * T2 + sym_index(j, k, L.w)];
+    store_hessian_into(target, L.n, L.m, L.q, hess.data(), L.w);
+  }
+}
+
 Result run_explicit(const Dynamics& d, const Problem& p) {
   const int q = static_cast<int>(p.wrt.size());
   const Layout L{d.state_dim(), d.control_dim(), q, d.state_dim() + d.control_dim() + q, p.order};
@@ -109,7 +125,20 @@ Result run_explicit(const Dynamics& d, const Problem& p) {
   for (int i = 0; i < L.n; ++i) y[i] = p.x0[i];
   for (int i = 0; i < L.n; ++i) y[L.phi() + i * L.w + i] = 1.0;  // Phi(t0) = [I 0], Psi(t0) = 0
   ExplicitRhs rhs(d, L, p);
-  const IntegrationStats stats = integrate_state<double>(rhs, L.size(), L.n, p, y.data(), r);
+  // Outputs along the way: the augmented state at each requested time, from the same run.
+  std::vector<double> out(p.times.size() * static_cast<std::size_t>(L.size()));
+  OutputCollector<double, ExplicitRhs> collector(rhs, p.times, p.tf >= p.t0 ? 1.0 : -1.0, L.size(), out.data());
+  collector.start(p.t0, y.data());
+  Rk87Workspace<double> ws(L.size());
+  IntegrationStats stats;
+  if (p.record_mesh) {
+    auto obs = monitored(
+        p, BothObservers<MeshRecorder, OutputCollector<double, ExplicitRhs>>{{&r.mesh_t, &r.mesh_h}, collector});
+    stats = rk87_integrate(rhs, L.size(), L.n, p.t0, p.tf, y.data(), p.integrator, ws, obs);
+  } else {
+    auto obs = monitored(p, BothObservers<rk87::NoObserver, OutputCollector<double, ExplicitRhs>>{{}, collector});
+    stats = rk87_integrate(rhs, L.size(), L.n, p.t0, p.tf, y.data(), p.integrator, ws, obs);
+  }
   if (stats.status != IntegrationStatus::success) {  // the partial result: state and derivatives at t_end
     r.status = stats.status;
     r.message = std::string(variational::name) + ": " + describe_failure(stats, p.t0, p.tf);
@@ -118,16 +147,12 @@ Result run_explicit(const Dynamics& d, const Problem& p) {
   r.steps = stats.steps;
   r.rejected_steps = stats.rejected_steps;
   r.rhs_evaluations = stats.rhs_evaluations;
-  r.xf.assign(y.begin(), y.begin() + L.n);
-  store_jacobian(r, std::vector<double>(y.begin() + L.phi(), y.begin() + L.psi()));
-  if (L.order == 2) {
-    const int T = tri(L.w);
-    std::vector<double> hess(static_cast<std::size_t>(L.n) * L.w * L.w);
-    for (int i = 0; i < L.n; ++i)
-      for (int j = 0; j < L.w; ++j)
-        for (int k = 0; k < L.w; ++k)
-          hess[(static_cast<std::size_t>(i) * L.w + j) * L.w + k] = y[L.psi() + i * T + sym_index(j, k, L.w)];
-    store_hessian(r, hess, L.w);
+  extract(L, y.data(), r);
+  for (std::size_t k = 0; k < collector.next; ++k) {
+    Output o;
+    o.t = p.times[k];
+    extract(L, out.data() + k * static_cast<std::size_t>(L.size()), o);
+    r.outputs.push_back(std::move(o));
   }
   return r;
 }
@@ -143,6 +168,7 @@ class Backend final : public SensitivityBackend {
                               "directional: Eq. 2-3 right-hand sides as one dual/hyper-dual evaluation seeded with "
                               "(Phi, Psi) (the arithmetic of `dual` and `hyperdual`); explicit: form f_x, f_xx and "
                               "contract (slower, independent check)"}},
+                            true,
                             true}) {}
 
   Result run(const Dynamics& d, const Problem& p) const override {
@@ -151,23 +177,23 @@ class Backend final : public SensitivityBackend {
     if (p.order >= 1 && explicit_rhs) return run_explicit(d, p);
     Result r = make_result(d, p);
     PropagationMap map(variational::name, d, p, r);
-    const int n = map.outputs(), w = map.inputs();
+    const int ny = map.outputs(), w = map.inputs();
     const std::vector<double> z = map.nominal_inputs();
-    r.xf.resize(static_cast<std::size_t>(n));
+    std::vector<double> y(static_cast<std::size_t>(ny)), jac, hess;
     if (p.order == 0) {
-      map(z.data(), r.xf.data());
-      map.finish(r);
-      return r;
-    }
-    std::vector<double> jac(static_cast<std::size_t>(n) * w);
-    if (p.order == 1) {
-      diff::dual_jacobian(map, w, n, z.data(), r.xf.data(), jac.data());
+      map(z.data(), y.data());
+    } else if (p.order == 1) {
+      jac.resize(static_cast<std::size_t>(ny) * w);
+      diff::dual_jacobian(map, w, ny, z.data(), y.data(), jac.data());
     } else {
-      std::vector<double> hess(static_cast<std::size_t>(n) * w * w);
-      diff::hyperdual_hessian(map, w, n, z.data(), r.xf.data(), jac.data(), hess.data());
+      jac.resize(static_cast<std::size_t>(ny) * w);
+      hess.resize(static_cast<std::size_t>(ny) * w * w);
+      diff::hyperdual_hessian(map, w, ny, z.data(), y.data(), jac.data(), hess.data());
       store_hessian(r, hess, w);
     }
-    store_jacobian(r, jac);
+    r.xf.assign(y.begin(), y.begin() + r.n);
+    if (p.order >= 1) store_jacobian(r, jac);
+    store_outputs(r, p, map.outputs_reached(), y, p.order >= 1 ? &jac : nullptr, p.order == 2 ? &hess : nullptr, w);
     map.finish(r);
     return r;
   }

@@ -26,6 +26,7 @@ struct BackendInfo {
   bool exact = true;        // the exact derivative of the discrete map (to rounding), not an approximation
   std::vector<OptionSpec> options;
   bool parameters = false;  // computes dxf_dp (Problem::wrt) for models whose rhs takes P = T
+  bool times = false;       // gives outputs along the way (Problem::times)
 };
 
 class SensitivityBackend {

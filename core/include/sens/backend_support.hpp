@@ -4,6 +4,7 @@
 // Backends only; models never include this.
 #pragma once
 
+#include <algorithm>
 #include <sens/dynamics.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
@@ -101,6 +102,59 @@ IntegrationStats integrate_state(Rhs& f, int size, int n_err, const Problem& p, 
   return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws, obs);
 }
 
+// Observes accepted steps and fills the states at the requested output times (Problem::times) of
+// the same run, without touching its mesh: the state at t_k in (t_j, t_j + h_j] is one extra
+// RK8(7)13M step of size t_k - t_j from the accepted point x_j (the state at t_j + h_j itself when
+// t_k is that point). Its error is the local error of one step of the method, of the order of the
+// tolerance (the outputs equal separate propagations to t_k within it). out[k] holds n scalars.
+template <class S, class F>
+struct OutputCollector {
+  F& f;
+  const std::vector<double>& times;
+  double dir;
+  int n;
+  S* out;  // times.size() * n scalars
+  std::vector<S> scratch;
+  std::size_t next = 0;  // the first time not yet reached
+
+  OutputCollector(F& rhs, const std::vector<double>& t, double direction, int dim, S* outputs)
+      : f(rhs), times(t), dir(direction), n(dim), out(outputs), scratch(static_cast<std::size_t>(14 * dim)) {}
+
+  // Times equal to t0 are the initial state itself.
+  void start(double t0, const S* x0) {
+    while (next < times.size() && times[next] == t0) {
+      for (int i = 0; i < n; ++i) out[next * n + i] = x0[i];
+      ++next;
+    }
+  }
+  void operator()(double tj, double hj, const S* xj, const S* xj1) {
+    while (next < times.size() && dir * (times[next] - tj) <= dir * hj) {
+      S* target = out + next * n;
+      if (times[next] == tj + hj) {
+        for (int i = 0; i < n; ++i) target[i] = xj1[i];
+      } else {
+        S* k = scratch.data();
+        f(tj, xj, k);
+        rk87::stages(f, n, tj, times[next] - tj, xj, target, k, k + 13 * n);
+      }
+      ++next;
+    }
+  }
+};
+
+// Two observers in turn (each may return void or bool; false from either stops).
+template <class A, class B>
+struct BothObservers {
+  A a;
+  B& b;
+  template <class S>
+  bool operator()(double tj, double hj, const S* x, const S* x_next) {
+    const bool go_a = rk87::detail::observe(a, tj, hj, x, x_next, 0);
+    const bool go_b = rk87::detail::observe(b, tj, hj, x, x_next, 0);
+    return go_a && go_b;
+  }
+};
+
 // The propagation as a map of its inputs z = (x0 | u | p_wrt) (w = n + m + q) to xf, for the pointwise schemes
 // of diff/pointwise.hpp: each call integrates the state in the scalar of its arguments from t0 to
 // tf, adaptively (the step control on the real parts reproduces the state-only mesh), or replays
@@ -115,7 +169,10 @@ class PropagationMap {
       : m_backend(backend), m_d(d), m_p(p), m_r(r), m_wrt(wrt_indices(d, p)) {}
 
   [[nodiscard]] int inputs() const { return m_d.state_dim() + m_d.control_dim() + static_cast<int>(m_wrt.size()); }
-  [[nodiscard]] int outputs() const { return m_d.state_dim(); }
+  // y = (xf | x(t_1) | ... | x(t_K)) for the output times t_k of Problem::times: n (1 + K) values.
+  [[nodiscard]] int outputs() const { return m_d.state_dim() * (1 + static_cast<int>(m_p.times.size())); }
+  // The output times every call so far has reached (all of them unless an integration failed).
+  [[nodiscard]] std::size_t outputs_reached() const { return m_reached; }
   // z0 = (x0 | u | p_wrt) of the problem.
   [[nodiscard]] std::vector<double> nominal_inputs() const {
     std::vector<double> z(m_p.x0);
@@ -160,26 +217,33 @@ class PropagationMap {
 
  private:
   template <class S, class F>
-  void integrate(F& f, const S* z, S* xf) {
+  void integrate(F& f, const S* z, S* y) {
     const int n = m_d.state_dim();
+    S* xf = y;
     for (int i = 0; i < n; ++i) xf[i] = z[i];
-    if (m_status == IntegrationStatus::cancelled) return;  // asked to stop: no further passes
+    OutputCollector<S, F> outputs(f, m_p.times, m_p.tf >= m_p.t0 ? 1.0 : -1.0, n, y + n);
+    for (std::size_t k = 0; k < m_p.times.size() * static_cast<std::size_t>(n); ++k) y[n + k] = S(0.0);
+    if (m_status == IntegrationStatus::cancelled) {  // asked to stop: no further passes
+      m_reached = 0;
+      return;
+    }
+    outputs.start(m_p.t0, z);
     Rk87Workspace<S> ws(n);
     IntegrationStats stats;
     if (m_mesh_t != nullptr) {
-      stats =
-          rk87_integrate_on_mesh(f, n, m_mesh_t->data(), m_mesh_h->data(), static_cast<long>(m_mesh_t->size()), xf, ws);
-      if (stats.status == IntegrationStatus::success && m_p.monitor != nullptr &&
-          !m_p.monitor->progress(stats.t_end, m_p.t0, m_p.tf, stats.steps))
-        stats.status = IntegrationStatus::cancelled;
+      auto obs = monitored(m_p, BothObservers<rk87::NoObserver, OutputCollector<S, F>>{{}, outputs});
+      stats = rk87_integrate_on_mesh(f, n, m_mesh_t->data(), m_mesh_h->data(), static_cast<long>(m_mesh_t->size()), xf,
+                                     ws, obs);
     } else if (m_p.record_mesh && !m_recorded) {
-      auto obs = monitored(m_p, MeshRecorder{&m_r.mesh_t, &m_r.mesh_h});
+      auto obs =
+          monitored(m_p, BothObservers<MeshRecorder, OutputCollector<S, F>>{{&m_r.mesh_t, &m_r.mesh_h}, outputs});
       stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
       m_recorded = true;
     } else {
-      auto obs = monitored(m_p, rk87::NoObserver{});
+      auto obs = monitored(m_p, BothObservers<rk87::NoObserver, OutputCollector<S, F>>{{}, outputs});
       stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
     }
+    m_reached = std::min(m_reached, outputs.next);
     if (stats.status != IntegrationStatus::success && m_status == IntegrationStatus::success) {
       m_status = stats.status;
       m_t_end = stats.t_end;
@@ -196,6 +260,7 @@ class PropagationMap {
   const Problem& m_p;
   Result& m_r;
   std::vector<int> m_wrt;
+  std::size_t m_reached = static_cast<std::size_t>(-1);
   IntegrationStatus m_status = IntegrationStatus::success;
   double m_t_end = 0.0;
   std::string m_message;
@@ -204,34 +269,64 @@ class PropagationMap {
   bool m_recorded = false;
 };
 
-// Splits the Jacobian of xf over z = (x0 | u | p_wrt) (n x w) into the STM (first n columns),
-// dxf/du and dxf/dp.
-inline void store_jacobian(Result& r, const std::vector<double>& jac) {
-  const int n = r.n, m = r.m, q = r.q, w = n + m + q;
-  r.stm.resize(static_cast<std::size_t>(n) * n);
-  r.dxf_du.resize(static_cast<std::size_t>(n) * m);
-  r.dxf_dp.resize(static_cast<std::size_t>(n) * q);
+// Splits a Jacobian of n states over z = (x0 | u | p_wrt) (n x w, row-major, rows `jac`..) into
+// the STM (first n columns), dxf/du and dxf/dp of `target` (a Result or one of its Outputs).
+template <class T>
+void store_jacobian_into(T& target, int n, int m, int q, const double* jac) {
+  const int w = n + m + q;
+  target.stm.resize(static_cast<std::size_t>(n) * n);
+  target.dxf_du.resize(static_cast<std::size_t>(n) * m);
+  target.dxf_dp.resize(static_cast<std::size_t>(n) * q);
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) r.stm[i * n + j] = jac[i * w + j];
-    for (int j = 0; j < m; ++j) r.dxf_du[i * m + j] = jac[i * w + n + j];
-    for (int j = 0; j < q; ++j) r.dxf_dp[i * q + j] = jac[i * w + n + m + j];
+    for (int j = 0; j < n; ++j) target.stm[i * n + j] = jac[i * w + j];
+    for (int j = 0; j < m; ++j) target.dxf_du[i * m + j] = jac[i * w + n + j];
+    for (int j = 0; j < q; ++j) target.dxf_dp[i * q + j] = jac[i * w + n + m + j];
   }
 }
 
-// The inputs whose second derivatives a backend should form: all of z = (x0 | u | p_wrt) when
-// there are controls or wrt parameters (Result::d2xf_dz2), else the state's.
-inline int second_order_inputs(const Result& r) { return r.n + r.m + r.q; }
-
-// The STT (the x0 block) out of the Hessian of xf over the first w2 >= n inputs (n x w2 x w2), and
-// d2xf_dz2 when the Hessian covers all of z and there is more than x0 in it.
-inline void store_hessian(Result& r, const std::vector<double>& hess, int w2) {
-  const int n = r.n;
-  if (w2 == r.n + r.m + r.q && w2 > n) r.d2xf_dz2.assign(hess.begin(), hess.begin() + static_cast<long>(n) * w2 * w2);
-  r.stt.resize(static_cast<std::size_t>(n) * n * n);
+// The STT (the x0 block) out of a Hessian of n states over the first w2 >= n inputs
+// (n x w2 x w2), and d2xf_dz2 when it covers all of z and there is more than x0 in it.
+template <class T>
+void store_hessian_into(T& target, int n, int m, int q, const double* hess, int w2) {
+  const std::size_t block = static_cast<std::size_t>(n) * w2 * w2;
+  if (w2 == n + m + q && w2 > n) target.d2xf_dz2.assign(hess, hess + block);
+  target.stt.resize(static_cast<std::size_t>(n) * n * n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < n; ++k)
-        r.stt[(static_cast<std::size_t>(i) * n + j) * n + k] = hess[(static_cast<std::size_t>(i) * w2 + j) * w2 + k];
+        target.stt[(static_cast<std::size_t>(i) * n + j) * n + k] =
+            hess[(static_cast<std::size_t>(i) * w2 + j) * w2 + k];
+}
+
+inline void store_jacobian(Result& r, const std::vector<double>& jac) {
+  store_jacobian_into(r, r.n, r.m, r.q, jac.data());
+}
+
+// The inputs whose second derivatives a backend should form: all of z = (x0 | u | p_wrt) (when
+// that is x0 alone, the STT is all there is).
+inline int second_order_inputs(const Result& r) { return r.n + r.m + r.q; }
+
+inline void store_hessian(Result& r, const std::vector<double>& hess, int w2) {
+  store_hessian_into(r, r.n, r.m, r.q, hess.data(), w2);
+}
+
+// The outputs along the way (Problem::times) from the rows after xf of the map's value y, its
+// Jacobian jac (n_out x w) and, order 2, its Hessian hess (n_out x w2 x w2; nullptr otherwise):
+// one Output per time reached.
+inline void store_outputs(Result& r, const Problem& p, std::size_t reached, const std::vector<double>& y,
+                          const std::vector<double>* jac, const std::vector<double>* hess, int w2) {
+  const int n = r.n, w = r.n + r.m + r.q;
+  r.outputs.clear();
+  for (std::size_t k = 0; k < std::min(reached, p.times.size()); ++k) {
+    Output o;
+    o.t = p.times[k];
+    const std::size_t row = (k + 1) * static_cast<std::size_t>(n);
+    o.xf.assign(y.begin() + static_cast<long>(row), y.begin() + static_cast<long>(row + n));
+    if (jac != nullptr && p.order >= 1) store_jacobian_into(o, n, r.m, r.q, jac->data() + row * w);
+    if (hess != nullptr && p.order >= 2)
+      store_hessian_into(o, n, r.m, r.q, hess->data() + row * static_cast<std::size_t>(w2) * w2, w2);
+    r.outputs.push_back(std::move(o));
+  }
 }
 
 SENS_END_NAMESPACE

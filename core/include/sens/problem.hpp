@@ -35,6 +35,9 @@ struct Problem {
   std::vector<double> u;         // controls held constant over the propagation, control_dim() values
   std::vector<double> params;    // model parameters in the order of parameter_specs(); empty: the defaults
   std::vector<std::string> wrt;  // parameters (by name) to differentiate with respect to: Result::dxf_dp
+  // Output times along the way, in the direction of propagation and within [t0, tf]: Result::outputs
+  // gets the state and the derivatives of the order asked for at each, from the same run.
+  std::vector<double> times;
   double t0 = 0.0;
   double tf = 0.0;                             // tf < t0 propagates backwards; tf == t0 returns x0 and identities
   int order = 1;                               // 0: state only, 1: + STM (and dxf/du), 2: + STT
@@ -55,6 +58,12 @@ void set_parameter(Problem& problem, const Dynamics& dynamics, std::string_view 
 // The parameter values a propagation of `problem` uses: problem.params, or the model's defaults
 // when it is empty.
 [[nodiscard]] std::vector<double> parameter_values(const Dynamics& dynamics, const Problem& problem);
+
+// The state and its derivatives at one output time (Problem::times), keys as in Result.
+struct Output {
+  double t = 0.0;
+  std::vector<double> xf, stm, stt, dxf_du, dxf_dp, d2xf_dz2;
+};
 
 // What a propagation gives. A numerical failure (step-size underflow, too many steps, non-finite
 // values, a cancellation) is not an exception: status says what happened, message says it in
@@ -90,6 +99,7 @@ struct Result {
   double seconds = 0.0;                // the propagation alone (filled by sens::propagate)
   std::vector<double> mesh_t, mesh_h;  // the accepted steps, when Problem::record_mesh
   std::vector<std::string> diagnostics;
+  std::vector<Output> outputs;  // one per Problem::times reached, in order
 
   // Typed views of the flat arrays above (valid while the Result lives and is not resized).
   using MatrixView = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;

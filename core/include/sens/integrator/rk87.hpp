@@ -136,4 +136,15 @@ IntegrationStats rk87_integrate_on_mesh(Rhs& f, int n, const double* t, const do
   return rk87::integrate_on_mesh(f, n, t, h, m, x, ws.data());
 }
 
+// The same with an observer of the replayed steps (it may return false to stop: cancelled).
+template <class S, class Rhs, class Observer>
+IntegrationStats rk87_integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x,
+                                        Rk87Workspace<S>& ws, Observer&& obs) {
+  if (n < 1 || m < 0)
+    throw std::invalid_argument("sens::rk87_integrate_on_mesh: n must be >= 1 and m >= 0, but n = " +
+                                std::to_string(n) + " and m = " + std::to_string(m) + " were given");
+  ws.resize(n);
+  return rk87::integrate_on_mesh(f, n, t, h, m, x, ws.data(), obs);
+}
+
 SENS_END_NAMESPACE

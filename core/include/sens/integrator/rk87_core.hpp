@@ -399,8 +399,10 @@ SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double t
 // control (finite differences on a frozen mesh; recomputing a trajectory bit for bit). Stops with
 // non_finite (t_end = t[j], x = the state at t[j]) if a derivative or a new state is not finite;
 // otherwise t_end = t[m-1] + h[m-1]. work holds workspace_size(n) scalars.
-template <class S, class Rhs>
-SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work) {
+// obs(t_j, h_j, x_j, x_j_plus_1) is called after each step, as for integrate().
+template <class S, class Rhs, class Observer>
+SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work,
+                                           Observer& obs) {
   IntegrationStats st;
   st.t_end = m > 0 ? t[0] : 0.0;
   S* k = work;
@@ -422,15 +424,26 @@ SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const
       st.status = IntegrationStatus::non_finite;
       break;
     }
+    const bool go_on = detail::observe(obs, t[j], h[j], static_cast<const S*>(xc), static_cast<const S*>(xn), 0);
     S* tmp = xc;
     xc = xn;
     xn = tmp;
     ++st.steps;
     st.last_step = h[j];
     st.t_end = t[j] + h[j];
+    if (!go_on) {
+      st.status = IntegrationStatus::cancelled;
+      break;
+    }
   }
   for (int i = 0; i < n; ++i) x[i] = xc[i];
   return st;
+}
+
+template <class S, class Rhs>
+SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work) {
+  NoObserver none;
+  return integrate_on_mesh(f, n, t, h, m, x, work, none);
 }
 
 }  // namespace rk87
