@@ -121,6 +121,10 @@ void add_problem_options(CLI::App& cmd, ProblemArgs& a, bool allow_order0) {
   cmd.add_option("--max-steps", a.max_steps, "limit on accepted + rejected steps (default 50000000)");
   cmd.add_option("--param", a.params, "model parameter NAME=VALUE (repeatable)");
   cmd.add_option("--option", a.options, "backend option KEY=VALUE (repeatable)");
+  cmd.add_option("--wrt", a.wrt, "parameters NAME[,NAME...] to differentiate with respect to (dxf_dp, d2xf_dz2)");
+  cmd.add_option("--times", a.times,
+                 "output times t1,t2,... between t0 and t0 + tof, in that direction: the state and its derivatives "
+                 "there from the same run (JSON key outputs)");
   cmd.add_flag("--progress", a.progress,
                "show the progress on standard error (default: when it is a terminal and the run lasts over a second)");
 }
@@ -207,6 +211,20 @@ Problem build_problem(const Dynamics& d, const ProblemArgs& a) {
     refuse("an initial state is required: give --state x1,...,xn or --elements a=..,e=..,i=..,raan=..,argp=..,nu=..");
   }
   if (!a.control.empty()) p.u = parse_list(a.control, "--control");
+  if (!a.wrt.empty()) {
+    std::size_t start = 0;
+    while (true) {
+      const auto comma = a.wrt.find(',', start);
+      const std::string name =
+          trim(a.wrt.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (name.empty()) refuse(fmt::format("--wrt: empty parameter name in '{}'", a.wrt));
+      (void)parameter_index(d, name);  // names the model's parameters when unknown
+      p.wrt.push_back(name);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  if (!a.times.empty()) p.times = parse_list(a.times, "--times");
   return p;
 }
 

@@ -34,6 +34,8 @@ struct ProblemArgs {
   int order = 1;
   bool progress = false;
   std::vector<std::string> params, options;
+  std::string wrt;    // --wrt NAME[,NAME...]
+  std::string times;  // --times t1,t2,... (absolute times, as t0 and tf)
 };
 
 // Adds the problem flags to a subcommand (`--order 0` only where allow_order0).

@@ -44,8 +44,26 @@ void describe_model(const Registry& reg, const PluginInfo& info, json& j, std::s
     ptext += fmt::format(" {}={} [{}]", printable(s.name), s.default_value, printable(s.unit));
   }
   j["parameters"] = ps;
+  json names = json::array(), units = json::array(), cnames = json::array(), cunits = json::array();
+  std::string stext;
+  for (int i = 0; i < d->state_dim(); ++i) {
+    names.push_back(d->state_name(i));
+    units.push_back(d->state_unit(i));
+    const std::string unit = d->state_unit(i);
+    stext += fmt::format("{}{}{}", i ? "," : "", printable(d->state_name(i)),
+                         unit.empty() ? "" : " [" + printable(unit) + "]");
+  }
+  for (int k = 0; k < d->control_dim(); ++k) {
+    cnames.push_back(d->control_name(k));
+    cunits.push_back(d->control_unit(k));
+  }
+  j["state_names"] = names;
+  j["state_units"] = units;
+  j["control_names"] = cnames;
+  j["control_units"] = cunits;
   text += fmt::format("  model    {:<18} n={} m={}{}  -- {}\n", info.name, d->state_dim(), d->control_dim(), ptext,
                       printable(info.description));
+  text += fmt::format("           {:<18} state ({})\n", "", stext);
 }
 
 void describe_backend(const Registry& reg, const PluginInfo& info, json& j, std::string& text) {

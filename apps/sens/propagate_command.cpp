@@ -81,7 +81,7 @@ int run_propagate_command(const Registry& reg, const PropagateCommand& cmd) {
   });
 
   const std::string model_name(d->name()), backend_name(b->name());
-  if (json) out.set_text(json_target, json_text(result_json(model_name, backend_name, p.x0, r)));
+  if (json) out.set_text(json_target, json_text(result_json(model_name, backend_name, p.x0, r, p.wrt)));
   if (cmd.json != "-") out.append_stdout(summary_text(model_name, backend_name, r));
   out.commit();
   return 0;

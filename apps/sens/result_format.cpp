@@ -4,44 +4,76 @@
 
 #include <cmath>
 #include <limits>
+#include <sens/error.hpp>
 
 #include "terminal_text.hpp"
 
 namespace sens::cli {
 
+namespace {
+
+// Row-major rows x cols as an array of rows.
+nlohmann::json matrix_json(const std::vector<double>& v, int rows, int cols) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int i = 0; i < rows; ++i)
+    out.push_back(std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(i) * cols,
+                                      v.begin() + static_cast<std::ptrdiff_t>(i + 1) * cols));
+  return out;
+}
+
+// a x b x b as t[i][j][k].
+nlohmann::json tensor_json(const std::vector<double>& v, int a, int b) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int i = 0; i < a; ++i) {
+    const std::vector<double> slab(v.begin() + static_cast<std::ptrdiff_t>(i) * b * b,
+                                   v.begin() + static_cast<std::ptrdiff_t>(i + 1) * b * b);
+    out.push_back(matrix_json(slab, b, b));
+  }
+  return out;
+}
+
+// xf and the derivatives of the order asked for, from a Result or one of its Outputs.
+template <class T>
+void add_derivatives(nlohmann::json& j, const T& r, int n, int m, int q, int order) {
+  j["xf"] = r.xf;
+  if (order >= 1 && !r.stm.empty()) {
+    j["stm"] = matrix_json(r.stm, n, n);
+    if (m > 0 && !r.dxf_du.empty()) j["dxf_du"] = matrix_json(r.dxf_du, n, m);
+    if (q > 0 && !r.dxf_dp.empty()) j["dxf_dp"] = matrix_json(r.dxf_dp, n, q);
+  }
+  if (order == 2 && !r.stt.empty()) {
+    j["stt"] = tensor_json(r.stt, n, n);
+    if (!r.d2xf_dz2.empty()) j["d2xf_dz2"] = tensor_json(r.d2xf_dz2, n, n + m + q);
+  }
+}
+
+}  // namespace
+
 nlohmann::json result_json(const std::string& model, const std::string& backend, const std::vector<double>& x0,
-                           const Result& r) {
+                           const Result& r, const std::vector<std::string>& wrt) {
   nlohmann::json j;
   j["model"] = model;
   j["backend"] = backend;
   j["order"] = r.order;
+  j["status"] = to_string(r.status);
+  if (!r.ok()) {
+    j["message"] = r.message;
+    j["t_end"] = r.t_end;
+  }
   j["t0"] = r.t0;
   j["tf"] = r.tf;
   j["x0"] = x0;
-  j["xf"] = r.xf;
-  const int n = r.n;
-  if (r.order >= 1) {
-    nlohmann::json stm = nlohmann::json::array();
-    for (int i = 0; i < n; ++i) stm.push_back(std::vector<double>(r.stm.begin() + i * n, r.stm.begin() + (i + 1) * n));
-    j["stm"] = stm;
-    if (r.m > 0 && !r.dxf_du.empty()) {
-      nlohmann::json du = nlohmann::json::array();
-      for (int i = 0; i < n; ++i)
-        du.push_back(std::vector<double>(r.dxf_du.begin() + i * r.m, r.dxf_du.begin() + (i + 1) * r.m));
-      j["dxf_du"] = du;
+  if (!wrt.empty()) j["wrt"] = wrt;
+  add_derivatives(j, r, r.n, r.m, r.q, r.order);
+  if (!r.outputs.empty()) {
+    nlohmann::json outs = nlohmann::json::array();
+    for (const Output& o : r.outputs) {
+      nlohmann::json jo;
+      jo["t"] = o.t;
+      add_derivatives(jo, o, r.n, r.m, r.q, r.order);
+      outs.push_back(jo);
     }
-  }
-  if (r.order == 2) {
-    nlohmann::json stt = nlohmann::json::array();
-    for (int i = 0; i < n; ++i) {
-      nlohmann::json rows = nlohmann::json::array();
-      for (int a = 0; a < n; ++a) {
-        const auto b = r.stt.begin() + (static_cast<std::ptrdiff_t>(i) * n + a) * n;
-        rows.push_back(std::vector<double>(b, b + n));
-      }
-      stt.push_back(rows);
-    }
-    j["stt"] = stt;
+    j["outputs"] = outs;
   }
   j["steps"] = r.steps;
   j["rejected_steps"] = r.rejected_steps;
@@ -78,12 +110,22 @@ std::string summary_text(const std::string& model, const std::string& backend, c
         s += "\n";
       }
     }
+    if (r.q > 0 && !r.dxf_dp.empty()) {
+      s += "dxf/dp:\n";
+      for (int i = 0; i < n; ++i) {
+        s += " ";
+        for (int j = 0; j < r.q; ++j) s += fmt::format(" {:24.16e}", r.dxf_dp[i * r.q + j]);
+        s += "\n";
+      }
+    }
   }
   if (r.order == 2) {
     double mx = 0.0;
     for (double v : r.stt) mx = std::max(mx, std::abs(v));
     s += fmt::format("stt: {} x {} x {} (max |entry| {:.6e}; use --json for all entries)\n", n, n, n, mx);
   }
+  if (!r.outputs.empty())
+    s += fmt::format("outputs at {} times along the way (use --json for them)\n", r.outputs.size());
   for (const auto& d : r.diagnostics) s += "note: " + printable(d) + "\n";
   return s;
 }

@@ -10,7 +10,7 @@ namespace sens::cli {
 
 // The `propagate --json` object (see README): doubles round-trip bit-exactly.
 nlohmann::json result_json(const std::string& model, const std::string& backend, const std::vector<double>& x0,
-                           const Result& r);
+                           const Result& r, const std::vector<std::string>& wrt = {});
 
 // `j` as the CLI writes JSON: indented by 2, one trailing newline; text that is not valid UTF-8
 // (from a plugin) replaced rather than thrown on.

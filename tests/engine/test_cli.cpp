@@ -80,6 +80,9 @@ TEST(Cli, ListJson) {
   ASSERT_EQ((*two_body)["parameters"].size(), 1u);
   EXPECT_EQ((*two_body)["parameters"][0]["name"], "mu");
   EXPECT_EQ((*two_body)["parameters"][0]["default"].get<double>(), 398600.4418);
+  EXPECT_EQ((*two_body)["state_names"], json::array({"x", "y", "z", "vx", "vy", "vz"}));
+  EXPECT_EQ((*two_body)["state_units"][3], "km/s");
+  EXPECT_EQ((*two_body)["control_names"], json::array());
   const json* variational = nullptr;
   for (const auto& b : j["backends"])
     if (b["name"] == "variational") variational = &b;
@@ -103,8 +106,9 @@ TEST(Cli, PropagateJsonHasTheDocumentedKeysAndBitExactDoubles) {
   EXPECT_NE(r.out.find("model two_body  backend variational  order 2"), std::string::npos) << r.out;
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.json"});  // no temporary left behind
   const json j = parse_json(read_file(dir / "out.json"));
-  EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "backend", "order", "t0", "tf", "x0", "xf", "stm", "stt",
-                                               "steps", "rejected_steps", "rhs_evaluations", "seconds"}));
+  EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "backend", "order", "status", "t0", "tf", "x0", "xf", "stm",
+                                               "stt", "steps", "rejected_steps", "rhs_evaluations", "seconds"}));
+  EXPECT_EQ(j["status"], "success");
   EXPECT_EQ(j["model"], "two_body");
   EXPECT_EQ(j["backend"], "variational");
   EXPECT_EQ(j["order"], 2);
@@ -173,7 +177,7 @@ TEST(Cli, PropagateOrderZeroHasNoStm) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = parse_json(r.out);
   EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "backend", "order", "t0", "tf", "x0", "xf", "steps",
-                                               "rejected_steps", "rhs_evaluations", "seconds"}));
+                                               "rejected_steps", "rhs_evaluations", "seconds", "status"}));
   EXPECT_EQ(j["order"], 0);
   EXPECT_EQ(j["xf"].size(), 6u);
 }
@@ -536,3 +540,51 @@ TEST(Cli, UnwritableOutputPath) {
 }
 
 }  // namespace
+
+TEST(Cli, PropagateWrtAndTimesGiveDxfDpD2xfDz2AndOutputsBitForBit) {
+  TempDir dir;
+  const CliRun r = run_cli({"propagate", "--model", "two_body", "--backend", "hyperdual", "--elements", seed_elements,
+                            "--tof", "7000", "--order", "2", "--wrt", "mu", "--times", "1000,5000", "--json", "-"},
+                           dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json(r.out);
+  EXPECT_EQ(j["wrt"], json::array({"mu"}));
+  ASSERT_EQ(j["outputs"].size(), 2u);
+  EXPECT_EQ(keys_of(j["outputs"][0]), (std::set<std::string>{"t", "xf", "stm", "stt", "dxf_dp", "d2xf_dz2"}));
+  const Registry reg({plugin_dir});
+  const auto d = reg.load_model("two_body");
+  const auto b = reg.load_backend("hyperdual");
+  Problem p;
+  p.x0 = sens_test::seed_state();
+  p.tf = 7000.0;
+  p.order = 2;
+  p.wrt = {"mu"};
+  p.times = {1000.0, 5000.0};
+  const Result res = sens::propagate(*d, *b, p);
+  for (int i = 0; i < 6; ++i) {
+    expect_vector_bits(j["dxf_dp"][i], {res.dxf_dp[i]}, fmt::format("dxf_dp[{}]", i));
+    for (int k = 0; k < 7; ++k) {
+      const auto first = res.d2xf_dz2.begin() + (i * 7 + k) * 7;
+      expect_vector_bits(j["d2xf_dz2"][i][k], std::vector<double>(first, first + 7), "d2xf_dz2");
+    }
+  }
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(j["outputs"][k]["t"].get<double>(), p.times[k]);
+    expect_vector_bits(j["outputs"][k]["xf"], res.outputs[k].xf, "outputs xf");
+    for (int i = 0; i < 6; ++i)
+      expect_vector_bits(
+          j["outputs"][k]["stm"][i],
+          std::vector<double>(res.outputs[k].stm.begin() + i * 6, res.outputs[k].stm.begin() + i * 6 + 6),
+          "outputs stm");
+  }
+  // Names are checked against the model, times against [t0, tf].
+  const CliRun bad =
+      run_cli(propagate_two_body({"--elements", seed_elements, "--tof", "7000", "--wrt", "nu"}), dir.path());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("model 'two_body' has no parameter 'nu'; its parameters are: mu"), std::string::npos)
+      << bad.err;
+  const CliRun late =
+      run_cli(propagate_two_body({"--elements", seed_elements, "--tof", "7000", "--times", "8000"}), dir.path());
+  EXPECT_EQ(late.exit_code, 1);
+  EXPECT_NE(late.err.find("output time 0 (8000) must lie between t0 = 0 and tf = 7000"), std::string::npos) << late.err;
+}

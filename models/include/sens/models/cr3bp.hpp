@@ -36,6 +36,8 @@ struct Cr3bp {
                                                      "mass ratio m2 / (m1 + m2) of the primaries (Earth-Moon)",
                                                      ParamRange{0.0, 0.5, true, false}}};
   static constexpr StateLayout layout = StateLayout::generic;
+  static constexpr const char* state_names[state_dim] = {"x", "y", "z", "vx", "vy", "vz"};
+  static constexpr const char* state_units[state_dim] = {"LU", "LU", "LU", "LU/TU", "LU/TU", "LU/TU"};
 
   // P is double, or the scalar T itself when the derivatives with respect to mu are asked for.
   template <class T, class P>

@@ -38,6 +38,10 @@ struct OrbitRaising {
       {"thrust", 0.01, "LU/TU^2", "constant thrust acceleration T", non_negative},
       {"mu", 1.0, "LU^3/TU^2", "gravitational parameter of the central body", positive}};
   static constexpr StateLayout layout = StateLayout::generic;
+  static constexpr const char* state_names[state_dim] = {"r", "theta", "v_r", "v_t"};
+  static constexpr const char* state_units[state_dim] = {"LU", "rad", "LU/TU", "LU/TU"};
+  static constexpr const char* control_names[control_dim] = {"delta"};
+  static constexpr const char* control_units[control_dim] = {"rad"};
 
   // P is double, or the scalar T itself when derivatives with respect to parameters are asked for.
   template <class T, class P>

@@ -106,6 +106,10 @@ struct ShuttleReentry {
       {"rho0", 0.002378, "slug/ft^3", "sea-level density, rho = rho0 exp(-h / h_r) (Betts Ex. 6.1)", non_negative},
       {"h_r", 23800.0, "ft", "density scale height (Betts Ex. 6.1)", positive}};
   static constexpr StateLayout layout = StateLayout::generic;
+  static constexpr const char* state_names[state_dim] = {"h", "phi", "theta", "v", "gamma", "psi"};
+  static constexpr const char* state_units[state_dim] = {"ft", "rad", "rad", "ft/s", "rad", "rad"};
+  static constexpr const char* control_names[control_dim] = {"alpha", "beta"};
+  static constexpr const char* control_units[control_dim] = {"rad", "rad"};
 
   // P is double, or the scalar T itself when derivatives with respect to parameters are asked for.
   template <class T, class P>

@@ -20,6 +20,8 @@ struct TwoBody {
   static constexpr ParamSpec params[param_count] = {
       {"mu", 398600.4418, "km^3/s^2", "gravitational parameter GM of the central body", positive}};
   static constexpr StateLayout layout = StateLayout::cartesian_mu;
+  static constexpr const char* state_names[state_dim] = {"x", "y", "z", "vx", "vy", "vz"};
+  static constexpr const char* state_units[state_dim] = {"km", "km", "km", "km/s", "km/s", "km/s"};
 
   // P is double, or the scalar T itself when the derivatives with respect to mu are asked for.
   template <class T, class P>

@@ -38,6 +38,8 @@ struct TwoBodyJ2 {
       {"j2", 1.08262668e-3, "1", "second zonal harmonic coefficient J2 (unnormalised)"},
       {"radius", 6378.137, "km", "reference (equatorial) radius R of the J2 term", positive}};
   static constexpr StateLayout layout = StateLayout::cartesian_mu;
+  static constexpr const char* state_names[state_dim] = {"x", "y", "z", "vx", "vy", "vz"};
+  static constexpr const char* state_units[state_dim] = {"km", "km", "km", "km/s", "km/s", "km/s"};
 
   // P is double, or the scalar T itself when derivatives with respect to parameters are asked for.
   template <class T, class P>
