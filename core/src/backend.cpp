@@ -13,6 +13,10 @@ SENS_BEGIN_NAMESPACE
 SensitivityBackend::~SensitivityBackend() = default;
 SensitivityBackend::SensitivityBackend(BackendInfo info) : m_info(std::move(info)) {}
 
+bool SensitivityBackend::run_batch(const Dynamics&, std::span<const Problem>, std::vector<Result>&) const {
+  return false;
+}
+
 bool SensitivityBackend::computes(int order) const noexcept {
   return std::find(m_info.orders.begin(), m_info.orders.end(), order) != m_info.orders.end();
 }

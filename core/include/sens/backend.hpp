@@ -5,11 +5,14 @@
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/problem.hpp>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
+
+struct BatchOptions;  // batch.hpp
 
 struct OptionSpec {
   std::string name;
@@ -51,8 +54,18 @@ class SensitivityBackend {
   // checks its own options (OptionValues). Throws sens::Error.
   [[nodiscard]] virtual Result run(const Dynamics& dynamics, const Problem& problem) const = 0;
 
+  // A batch method of the backend's own (the `cuda` backend's one trajectory per GPU thread),
+  // called by sens::propagate_batch (batch.hpp) after it has checked and resolved every problem as
+  // for run(): fills `results` (one per problem, in order; each row's numerical failure in its
+  // status) and returns true, or returns false to let propagate_batch run them on CPU threads
+  // with run() (the default: no batch method, or not for this dynamics / these problems).
+  [[nodiscard]] virtual bool run_batch(const Dynamics& dynamics, std::span<const Problem> problems,
+                                       std::vector<Result>& results) const;
+
  private:
   friend Result propagate(const Dynamics& dynamics, const SensitivityBackend& backend, const Problem& problem);
+  friend std::vector<Result> propagate_batch(const Dynamics& dynamics, const SensitivityBackend& backend,
+                                             std::span<const Problem> problems, const BatchOptions& options);
   BackendInfo m_info;
 };
 
