@@ -2,13 +2,17 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <mutex>
 #include <new>
+#include <sens/batch.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
 #include <span>
+#include <thread>
 
 SENS_BEGIN_NAMESPACE
 
@@ -176,31 +180,42 @@ void validate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) 
   }
 }
 
-Result propagate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) {
-  validate(d, b, p);
+namespace {
+
+// Problem::params resolved: the model's defaults for an empty list.
+const Problem& resolved(const Dynamics& d, const Problem& p, Problem& storage) {
+  if (!p.params.empty() || d.parameter_specs().empty()) return p;
+  storage = p;
+  storage.params = default_parameters(d);
+  return storage;
+}
+
+Result failed_result(const Dynamics& d, const Problem& p, const IntegrationError& e) {
+  Result r;
+  r.n = d.state_dim();
+  r.m = d.control_dim();
+  r.q = static_cast<int>(p.wrt.size());
+  r.order = p.order;
+  r.t0 = p.t0;
+  r.tf = p.tf;
+  r.status = e.status();
+  r.message = e.what();
+  r.t_end = e.t_end();
+  return r;
+}
+
+// Runs `run` (the backend's method, called from a friend of SensitivityBackend) for one checked
+// and resolved problem and checks what it returns. A backend is untrusted code: anything it throws
+// that is not a sens::Error (std::bad_alloc aside) becomes one that names it, instead of
+// terminating the host.
+template <class Run>
+Result run_checked(const Dynamics& d, const SensitivityBackend& b, const Problem& p, Run&& run) {
   const auto start = std::chrono::steady_clock::now();
   Result r;
-  // A backend is untrusted code: anything it throws that is not a sens::Error (std::bad_alloc
-  // aside) becomes one that names it, instead of terminating the host.
   try {
-    if (p.params.empty() && !d.parameter_specs().empty()) {
-      Problem q = p;
-      q.params = default_parameters(d);
-      r = b.run(d, q);
-    } else {
-      r = b.run(d, p);
-    }
+    r = run(p);
   } catch (const IntegrationError& e) {  // a numerical outcome without a partial result
-    r = Result{};
-    r.n = d.state_dim();
-    r.m = d.control_dim();
-    r.q = static_cast<int>(p.wrt.size());
-    r.order = p.order;
-    r.t0 = p.t0;
-    r.tf = p.tf;
-    r.status = e.status();
-    r.message = e.what();
-    r.t_end = e.t_end();
+    r = failed_result(d, p, e);
   } catch (const Error&) {
     throw;
   } catch (const std::bad_alloc&) {
@@ -214,6 +229,148 @@ Result propagate(const Dynamics& d, const SensitivityBackend& b, const Problem& 
   if (r.ok()) r.t_end = p.tf;
   check_result(b, d, p, r);
   return r;
+}
+
+// Says "stop" to every row in flight once the batch is cancelled.
+class CancelFlag final : public Monitor {
+ public:
+  explicit CancelFlag(const std::atomic<bool>& cancelled) : m_cancelled(cancelled) {}
+  bool progress(double, double, double, long) override { return !m_cancelled.load(std::memory_order_relaxed); }
+
+ private:
+  const std::atomic<bool>& m_cancelled;
+};
+
+}  // namespace
+
+Result propagate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) {
+  validate(d, b, p);
+  Problem storage;
+  return run_checked(d, b, resolved(d, p, storage), [&](const Problem& q) { return b.run(d, q); });
+}
+
+std::vector<Result> propagate_batch(const Dynamics& d, const SensitivityBackend& b, std::span<const Problem> problems,
+                                    const BatchOptions& options) {
+  const std::size_t total = problems.size();
+  if (options.threads < 0)
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("batch: threads = {}; expected 0 (all cores) or more", options.threads));
+  // Every row is checked before any work, so that a bad row 999 does not cost 998 propagations.
+  std::vector<Problem> rows(problems.begin(), problems.end());
+  for (std::size_t i = 0; i < total; ++i) {
+    if (rows[i].monitor)
+      throw Error(ErrorKind::invalid_input,
+                  fmt::format("batch row {}: Problem::monitor must be null in a batch (BatchOptions::progress "
+                              "reports and cancels a batch)",
+                              i));
+    try {
+      validate(d, b, rows[i]);
+    } catch (const Error& e) {
+      throw Error(e.kind(), fmt::format("batch row {}: {}", i, e.what()));
+    }
+    if (rows[i].params.empty() && !d.parameter_specs().empty()) rows[i].params = default_parameters(d);
+  }
+  std::vector<Result> results;
+  if (total == 0) return results;
+
+  // The backend's own batch method (the GPU's one trajectory per thread), if it has one for these.
+  {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<Result> own;
+    bool done = false;
+    try {
+      done = b.run_batch(d, rows, own);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Error(ErrorKind::plugin, fmt::format("backend '{}' failed in its batch method: {}", b.name(), e.what()));
+    } catch (...) {
+      throw Error(ErrorKind::plugin, fmt::format("backend '{}' threw something that is not an exception", b.name()));
+    }
+    if (done) {
+      if (own.size() != total)
+        throw Error(ErrorKind::plugin,
+                    fmt::format("backend '{}' returned {} results for a batch of {}", b.name(), own.size(), total));
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      for (std::size_t i = 0; i < total; ++i) {
+        if (own[i].ok()) own[i].t_end = rows[i].tf;
+        if (own[i].seconds == 0.0) own[i].seconds = seconds / static_cast<double>(total);
+        try {
+          check_result(b, d, rows[i], own[i]);
+        } catch (const Error& e) {
+          throw Error(e.kind(), fmt::format("batch row {}: {}", i, e.what()));
+        }
+      }
+      if (options.progress) (void)options.progress(total, total);
+      return own;
+    }
+  }
+
+  // CPU threads, each taking the next row; one dynamics and one backend object serve them all.
+  results.resize(total);
+  std::size_t threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
+                                            : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(threads, total);
+  std::atomic<std::size_t> next{0}, finished{0};
+  std::atomic<bool> cancelled{false}, failed{false};
+  std::exception_ptr error;  // the first row that threw (bad backend output, out of memory)
+  std::size_t error_row = 0;
+  std::mutex error_mutex;
+  CancelFlag cancel_monitor(cancelled);
+  auto work = [&] {
+    for (;;) {
+      if (cancelled.load(std::memory_order_relaxed) || failed.load(std::memory_order_relaxed)) return;
+      const std::size_t i = next.fetch_add(1);
+      if (i >= total) return;
+      Problem& row = rows[i];
+      row.monitor = &cancel_monitor;
+      try {
+        results[i] = run_checked(d, b, row, [&](const Problem& q) { return b.run(d, q); });
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) {
+          error = std::current_exception();
+          error_row = i;
+        }
+        failed.store(true);
+        return;
+      }
+      finished.fetch_add(1, std::memory_order_release);
+    }
+  };
+  {
+    // Without a progress callback the calling thread is one of the workers; with one, it reports
+    // (every 20 ms) while `threads` workers run.
+    std::vector<std::jthread> pool;
+    const std::size_t spawned = options.progress ? threads : threads - 1;
+    pool.reserve(spawned);
+    for (std::size_t k = 0; k < spawned; ++k) pool.emplace_back(work);
+    if (!options.progress) {
+      work();
+    } else {
+      while (finished.load(std::memory_order_acquire) < total && !failed.load() && !cancelled.load()) {
+        if (!options.progress(finished.load(std::memory_order_acquire), total)) cancelled.store(true);
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+  }  // joins
+  if (error) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const Error& e) {
+      throw Error(e.kind(), fmt::format("batch row {}: {}", error_row, e.what()));
+    }
+  }
+  if (options.progress && !cancelled.load()) (void)options.progress(total, total);
+  // Rows never started (the batch was cancelled) say so; the others carry their own status.
+  for (std::size_t i = 0; i < total; ++i) {
+    if (results[i].n != 0) continue;
+    IntegrationError never(IntegrationStatus::cancelled, rows[i].t0, "cancelled before this row started");
+    results[i] = failed_result(d, rows[i], never);
+  }
+  return results;
 }
 
 std::string describe_failure(const IntegrationStats& s, double t0, double tf) {
