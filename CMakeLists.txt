@@ -54,10 +54,13 @@ if(SENS_WITH_CUDA)
 endif()
 message(STATUS "sens: CUDA backend ${SENS_HAVE_CUDA}")
 
-# Where plugins land in the build tree and in an install; the loader searches both (after
-# SENS_PLUGIN_PATH), see core/src/registry.cpp.
+# Where plugins land in the build tree and in an install (relative to the prefix). The loader
+# searches, after SENS_PLUGIN_PATH, the build tree's folder when libsens runs from the build tree,
+# else <the folder of libsens>/sens/plugins, found at run time (core/src/registry.cpp): an
+# installed prefix may be moved.
 set(SENS_BUILD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/plugins")
-set(SENS_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_FULL_LIBDIR}/sens/plugins")
+set(SENS_INSTALL_PLUGINDIR "${CMAKE_INSTALL_LIBDIR}/sens/plugins")
+set(SENS_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/sens")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 
@@ -81,6 +84,23 @@ if(SENS_WITH_OCP)
   endif()
 endif()
 add_subdirectory(apps)
+
+# The installed package: `cmake --install build --prefix P` gives P/<libdir>/cmake/sens, found
+# with find_package(sens CONFIG): the exported targets (sens::core, sens::models, sens::sens), the
+# plugin functions and the version of project() above (the one definition version.hpp has too).
+# Every path in it is relative, and the tool and the plugins find libsens relative to themselves
+# ($ORIGIN), so the prefix may be moved. Tested from an install by tests/sdk.
+include(CMakePackageConfigHelpers)
+install(EXPORT sensTargets NAMESPACE sens:: DESTINATION ${SENS_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/sensConfig.cmake.in "${CMAKE_BINARY_DIR}/generated/sensConfig.cmake"
+                              INSTALL_DESTINATION ${SENS_INSTALL_CMAKEDIR}
+                              PATH_VARS SENS_INSTALL_PLUGINDIR CMAKE_INSTALL_INCLUDEDIR)
+# Before 1.0 a minor release may change the API: 0.1.x accepts a request for 0.1, not for 0.2.
+write_basic_package_version_file("${CMAKE_BINARY_DIR}/generated/sensConfigVersion.cmake"
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_BINARY_DIR}/generated/sensConfig.cmake" "${CMAKE_BINARY_DIR}/generated/sensConfigVersion.cmake"
+              cmake/SensPlugins.cmake
+        DESTINATION ${SENS_INSTALL_CMAKEDIR})
 if(SENS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

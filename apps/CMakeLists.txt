@@ -22,9 +22,11 @@ endif()
 
 add_executable(sens_cli sens/main.cpp)
 target_link_libraries(sens_cli PRIVATE sens_cli_commands sens_flags)
-set_target_properties(sens_cli PROPERTIES OUTPUT_NAME sens
-  BUILD_RPATH "${CMAKE_BINARY_DIR}/lib" INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
-install(TARGETS sens_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Installed, `sens` finds libsens relative to itself ($ORIGIN/../lib), so a moved prefix still runs;
+# libsens then finds the prefix's plugins next to itself (core/src/registry.cpp).
+file(RELATIVE_PATH sens_bin_to_lib "/sens_prefix/${CMAKE_INSTALL_BINDIR}" "/sens_prefix/${CMAKE_INSTALL_LIBDIR}")
+set_target_properties(sens_cli PROPERTIES OUTPUT_NAME sens EXPORT_NAME sens INSTALL_RPATH "$ORIGIN/${sens_bin_to_lib}")
+install(TARGETS sens_cli EXPORT sensTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # What a user needs to run sens: the tool and every plugin, without the tests and benchmarks
 # (`cmake --build build --target sens_tools`, the README's first command).

@@ -1,13 +1,16 @@
-# Compiler flags shared by every sens target.
+# Compiler flags shared by every sens target built in this tree (not exported).
 #
-# -ffp-contract=off: no fused multiply-add contraction. Every exact backend must differentiate
-# the same discrete map, and the step-size control must see bit-identical real parts in the
-# double, complex, dual and hyper-dual runs; contraction that differs between two code paths
-# would break that (CUDA code is compiled with --fmad=false for the same reason).
+# -ffp-contract=off (no fused multiply-add contraction) is NOT here: it is a usage requirement of
+# sens::core (core/CMakeLists.txt), so that every model, plugin and program built against sens,
+# in the tree or from the installed package, gets it. Every exact backend must differentiate the
+# same discrete map, and the step-size control must see bit-identical real parts in the double,
+# complex, dual and hyper-dual runs; contraction that differs between two code paths would break
+# that (under -march=native it broke `sens validate`; CUDA code is compiled with --fmad=false for
+# the same reason).
 # SENS_WERROR=ON (CI) turns every warning into an error.
 add_library(sens_flags INTERFACE)
 target_compile_options(sens_flags INTERFACE
-  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -ffp-contract=off>)
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor>)
 if(SENS_WERROR)
   target_compile_options(sens_flags INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
 endif()

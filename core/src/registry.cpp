@@ -13,11 +13,14 @@
 #include <sens/plugin/registry.hpp>
 #include <system_error>
 
+// The build tree's library and plugin folders (core/CMakeLists.txt). The install prefix is NOT
+// compiled in: an installed libsens finds its plugins next to itself, wherever the prefix was
+// moved (default_search_path()).
+#ifndef SENS_BUILD_LIB_DIR
+#define SENS_BUILD_LIB_DIR ""
+#endif
 #ifndef SENS_BUILD_PLUGIN_DIR
 #define SENS_BUILD_PLUGIN_DIR ""
-#endif
-#ifndef SENS_INSTALL_PLUGIN_DIR
-#define SENS_INSTALL_PLUGIN_DIR ""
 #endif
 
 SENS_BEGIN_NAMESPACE
@@ -152,6 +155,17 @@ std::shared_ptr<T> create_object(const Loaded& l, const fs::path& path, PluginKi
   return std::shared_ptr<T>(static_cast<T*>(raw), [lib, destroy](T* p) { destroy(p); });
 }
 
+// The folder of the libsens this code runs in, found at run time (the path the dynamic loader
+// opened it by, resolved); empty if the loader cannot say.
+fs::path libsens_dir() {
+  static const char anchor = 0;  // any object defined in libsens
+  Dl_info info{};
+  if (dladdr(&anchor, &info) == 0 || !info.dli_fname || !*info.dli_fname) return {};
+  std::error_code ec;
+  const fs::path lib = fs::canonical(fs::path(info.dli_fname), ec);
+  return ec ? fs::path() : lib.parent_path();
+}
+
 std::vector<fs::path> default_search_path() {
   std::vector<fs::path> out;
   if (const char* env = std::getenv("SENS_PLUGIN_PATH")) {
@@ -164,8 +178,16 @@ std::vector<fs::path> default_search_path() {
       s.remove_prefix(colon + 1);
     }
   }
-  if (*SENS_BUILD_PLUGIN_DIR) out.emplace_back(SENS_BUILD_PLUGIN_DIR);
-  if (*SENS_INSTALL_PLUGIN_DIR) out.emplace_back(SENS_INSTALL_PLUGIN_DIR);
+  // A libsens in the build tree uses the build tree's plugins; an installed one those of its own
+  // prefix, <libdir>/sens/plugins next to it, so that a moved prefix still finds its plugins.
+  const fs::path lib_dir = libsens_dir();
+  if (lib_dir.empty()) return out;
+  std::error_code ec;
+  if (*SENS_BUILD_LIB_DIR && fs::equivalent(lib_dir, fs::path(SENS_BUILD_LIB_DIR), ec)) {
+    if (*SENS_BUILD_PLUGIN_DIR) out.emplace_back(SENS_BUILD_PLUGIN_DIR);
+  } else {
+    out.push_back(lib_dir / "sens" / "plugins");
+  }
   return out;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sens/backends/variational.hpp>
 #include <sens/engine.hpp>
+#include <sens/error.hpp>
 #include <sens/model.hpp>
 #include <sens/model_adapter.hpp>
 
@@ -14,15 +15,17 @@
 struct Oscillator {
   static constexpr const char* name = "oscillator";
   static constexpr const char* description = "harmonic oscillator x'' = -k x";
-  static constexpr int state_dim = 2;  // (x, v)
-  static constexpr int control_dim = 0;
+  static constexpr int state_dim = 2;
+  static constexpr int control_dim = 0;  // (the cuda backend reads control_dim and param_count)
   static constexpr int param_count = 1;
-  static constexpr sens::ParamSpec params[param_count] = {{"k", 1.0, "1/s^2", "stiffness over mass"}};
-  static constexpr sens::StateLayout layout = sens::StateLayout::generic;
+  static constexpr sens::ParamSpec params[param_count] = {{"k", 1.0, "1/s^2", "stiffness over mass", sens::positive}};
+  static constexpr const char* state_names[state_dim] = {"x", "v"};
+  static constexpr const char* state_units[state_dim] = {"m", "m/s"};
 
-  // One templated right-hand side serves every derivative method (double, complex, dual, ...).
-  template <class T>
-  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const double* p, T* dxdt) {
+  // One templated right-hand side serves every derivative method (double, complex, dual, ...);
+  // P is double, or T when the derivatives with respect to the parameters are asked for.
+  template <class T, class P>
+  SENS_HD static void rhs(double /*t*/, const T* x, const T* /*u*/, const P* p, T* dxdt) {
     dxdt[0] = x[1];
     dxdt[1] = -p[0] * x[0];
   }
@@ -55,6 +58,22 @@ TEST(ReadmeExample, OscillatorStmMatchesTheClosedForm) {
   EXPECT_NEAR(result.xf[0], c * 1.0 + s / w * 0.5, 1e-12);
   EXPECT_NEAR(result.xf[1], -w * s * 1.0 + c * 0.5, 1e-12);
   EXPECT_GT(result.steps, 0);
+
+  // The optional members: names and units, and the range that refuses k <= 0.
+  EXPECT_EQ(model.state_name(1), "v");
+  EXPECT_EQ(model.state_unit(1), "m/s");
+  EXPECT_THROW(sens::set_parameter(problem, model, "k", 0.0), sens::Error);
+
+  // The sensitivity to k (template <class T, class P>): x(t) = x0 cos wt + (v0 / w) sin wt with
+  // w = sqrt(k), so dx/dk = dx/dw / (2 w), dx/dw = -x0 t sin wt + v0 (t cos wt / w - sin wt / w^2).
+  problem.wrt = {"k"};
+  const sens::Result dk = sens::propagate(model, *backend, problem);
+  ASSERT_EQ(dk.dxf_dp.size(), 2u);
+  const double dx_dw = -1.0 * t * s + 0.5 * (t * c / w - s / (w * w));
+  const double dv_dw = -1.0 * (s + w * t * c) - 0.5 * t * s;  // v(t) = -x0 w sin wt + v0 cos wt
+  EXPECT_NEAR(dk.dxf_dp[0], dx_dw / (2.0 * w), 1e-11);
+  EXPECT_NEAR(dk.dxf_dp[1], dv_dw / (2.0 * w), 1e-11);
+  problem.wrt.clear();
 
   // Order 2: a linear system has a zero STT.
   problem.order = 2;

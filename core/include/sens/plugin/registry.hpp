@@ -3,8 +3,9 @@
 // A plugin is found by path (anything containing '/' or ending in ".so") or by name. A name is
 // looked up as `sens-model-<name>.so` / `sens-backend-<name>.so` in, in order:
 //   1. each folder of the environment variable SENS_PLUGIN_PATH (':'-separated),
-//   2. the build tree's plugin folder (compiled in),
-//   3. the install prefix's lib/sens/plugins (compiled in).
+//   2. the plugins of the libsens in use, located at run time (dladdr): the build tree's plugin
+//      folder for a libsens in the build tree, else <dir of libsens>/sens/plugins, i.e.
+//      <prefix>/<libdir>/sens/plugins of the install, wherever the prefix has been moved.
 // The first file of a name wins; the later ones are shadowed (scan() lists them). A plugin's file
 // name must be what its entry says, `sens-<kind>-<name>.so`, and its name a plugin name (letters,
 // digits, '_' and '-', at most 64), so that a file cannot pose as another plugin.
@@ -54,7 +55,8 @@ struct PluginScan {
 
 class Registry {
  public:
-  // The default search path: SENS_PLUGIN_PATH, then the build tree, then the install prefix.
+  // The default search path: SENS_PLUGIN_PATH, then the plugins of this libsens (the build tree's
+  // or the install prefix's, see the top of this file).
   Registry();
   explicit Registry(std::vector<std::filesystem::path> search_path);
 
