@@ -1,6 +1,7 @@
 # The `sens` command-line tool. The commands live in a static library so that tests can drive
 # them through their CLI11 definitions (tests/ocp/test_ocp_cli.cpp).
 add_library(sens_cli_commands STATIC
+  sens/batch_input.cpp
   sens/cli_input.cpp
   sens/list_command.cpp
   sens/output_file.cpp
