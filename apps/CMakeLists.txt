@@ -9,6 +9,7 @@ add_library(sens_cli_commands STATIC
   sens/result_format.cpp
   sens/run_control.cpp
   sens/terminal_text.cpp
+  sens/uncertainty_command.cpp
   sens/validate_command.cpp)
 target_include_directories(sens_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sens)
 target_link_libraries(sens_cli_commands

@@ -6,6 +6,7 @@ add_library(sens_core SHARED
   src/engine.cpp
   src/error.cpp
   src/registry.cpp
+  src/uncertainty.cpp
   src/validation.cpp)
 add_library(sens::core ALIAS sens_core)
 # sens/version.hpp: the version and the plugin ABI number, from the project's one definition.

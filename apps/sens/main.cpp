@@ -1,5 +1,5 @@
 // sens: the command-line tool. Wires the commands (one file each: list_command, propagate_command,
-// validate_command, ocp_command) and turns what they throw into one line on standard error and
+// validate_command, ocp_command, uncertainty_command) and turns what they throw into one line on standard error and
 // the exit status: 1 for an error, 128 + the signal for an interrupted run.
 #include <CLI/CLI.hpp>
 #include <exception>
@@ -14,6 +14,7 @@
 #include "propagate_command.hpp"
 #include "run_control.hpp"
 #include "terminal_text.hpp"
+#include "uncertainty_command.hpp"
 #include "validate_command.hpp"
 
 int main(int argc, char** argv) {
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   const auto propagate = add_propagate_command(app);
   const auto validate = add_validate_command(app);
   const auto ocp = add_ocp_command(app);
+  const auto uncertainty = add_uncertainty_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
     if (propagate_command_selected(*propagate)) return run_propagate_command(registry, *propagate);
     if (validate_command_selected(*validate)) return run_validate_command(registry, *validate);
     if (ocp_command_selected(*ocp)) return run_ocp_command(registry, *ocp);
+    if (uncertainty_command_selected(*uncertainty)) return run_uncertainty_command(registry, *uncertainty);
   } catch (const Interrupted& i) {
     std::cerr << "sens: interrupted by " << signal_name(i.signal) << (i.where.empty() ? "" : " " + i.where)
               << "; nothing was written\n";

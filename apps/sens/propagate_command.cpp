@@ -24,6 +24,7 @@ struct PropagateCommand {
   CLI::App* cmd = nullptr;
   std::string model, backend, json;
   std::string batch, threads;
+  CLI::Option* tof = nullptr;
   ProblemArgs args;
   std::vector<ForeignOption> foreign;
 };
@@ -36,7 +37,8 @@ std::shared_ptr<PropagateCommand> add_propagate_command(CLI::App& app) {
   c->cmd->add_option("--json", c->json, "write the result as JSON to PATH, or - for standard output");
   add_problem_options(*c->cmd, c->args, true);
   // Not required with --batch, whose file may have a tof column; run_propagate_command checks.
-  c->cmd->get_option("--tof")->required(false);
+  c->tof = c->cmd->get_option("--tof");
+  c->tof->required(false);
   c->cmd->add_option("--batch", c->batch,
                      "propagate every row of FILE (CSV with a header naming the columns: state names, tof, t0, "
                      "control names; or a JSON array of states) and write one JSON object with a results array");
@@ -100,7 +102,7 @@ int run_propagate_batch(const Registry& reg, const PropagateCommand& cmd, const 
   const auto b = reg.load_backend(backend_path.string());
   ProblemArgs args = cmd.args;
   const bool have_state = !args.state.empty() || !args.elements.empty();
-  const bool have_tof = !args.tof.empty();
+  const bool have_tof = cmd.tof->count() > 0;
   if (!have_state) args.state = zero_state(d->state_dim());  // every row gives its state (checked)
   if (!have_tof) args.tof = "0";                             // every row gives its tof (checked)
   Problem base = build_problem(*d, args);
@@ -189,7 +191,7 @@ int run_propagate_command(const Registry& reg, const PropagateCommand& cmd) {
   if (!cmd.batch.empty()) return run_propagate_batch(reg, cmd, model_path, backend_path);
   if (!cmd.threads.empty())
     throw Error(ErrorKind::invalid_input, "--threads is an option of `sens propagate --batch`; give --batch FILE");
-  if (cmd.args.tof.empty()) throw Error(ErrorKind::invalid_input, "--tof is required");
+  if (cmd.tof->count() == 0) throw Error(ErrorKind::invalid_input, "--tof is required");
   OutputSet out({model_path, backend_path});
   const bool json = !cmd.json.empty();
   const auto json_target = json ? out.declare_file("--json", cmd.json) : 0;

@@ -68,10 +68,12 @@ sens_add_test(test_readme_example SOURCES test_readme_example.cpp LIBRARIES sens
 sens_add_test(test_engine_batch SOURCES test_batch.cpp
               LIBRARIES sens_backend_impl_dual sens_backend_impl_hyperdual)
 sens_add_test(test_engine_cli_batch SOURCES test_cli_batch.cpp LIBRARIES nlohmann_json::nlohmann_json)
+sens_add_test(test_engine_uncertainty SOURCES test_uncertainty.cpp
+              LIBRARIES sens_backend_impl_hyperdual sens_backend_impl_variational)
 
 # Every test here may load the built plugins or run the built `sens`.
 foreach(t test_engine_plugins test_engine_validation test_engine_elements test_engine_cli test_readme_example
-         test_engine_batch test_engine_cli_batch)
+         test_engine_batch test_engine_cli_batch test_engine_uncertainty)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(${t} sens_cli ${sens_engine_plugin_targets} ${sens_engine_bad_plugins})
 endforeach()
