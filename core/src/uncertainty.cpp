@@ -37,6 +37,16 @@ void check_covariance(const Eigen::MatrixXd& p, Eigen::Index n) {
   }
 }
 
+// L with L L^T = p, or an Error.
+Eigen::MatrixXd cholesky_factor(const Eigen::MatrixXd& p) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(p);
+  if (llt.info() != Eigen::Success)
+    refuse(
+        "covariance: not positive definite (its Cholesky factorisation failed); a zero variance needs a tiny "
+        "positive one instead");
+  return llt.matrixL();
+}
+
 void check_sizes(const std::vector<double>& xf, const std::vector<double>& stm, const Eigen::MatrixXd& p0) {
   const auto n = static_cast<Eigen::Index>(xf.size());
   if (stm.size() != xf.size() * xf.size())
@@ -164,6 +174,7 @@ UncertaintyResult propagate_uncertainty(const Dynamics& d, const SensitivityBack
     refuse(fmt::format("uncertainty: order must be 1 (STM) or 2 (STM and STT), but {} was given", problem.order));
   const auto n = static_cast<Eigen::Index>(d.state_dim());
   check_covariance(p0, n);
+  (void)cholesky_factor(p0);
   const Eigen::Map<const Eigen::VectorXd> m0(problem.x0.data(), static_cast<Eigen::Index>(problem.x0.size()));
   // Drawn (and the covariance factorised) before any propagation, so a bad covariance costs nothing.
   std::vector<Eigen::VectorXd> draws;

@@ -67,7 +67,8 @@ sens_add_test(test_engine_cli SOURCES test_cli.cpp test_cli_output.cpp test_cli_
 sens_add_test(test_readme_example SOURCES test_readme_example.cpp LIBRARIES sens_backend_impl_variational)
 sens_add_test(test_engine_batch SOURCES test_batch.cpp
               LIBRARIES sens_backend_impl_dual sens_backend_impl_hyperdual)
-sens_add_test(test_engine_cli_batch SOURCES test_cli_batch.cpp LIBRARIES nlohmann_json::nlohmann_json)
+sens_add_test(test_engine_cli_batch SOURCES test_cli_batch.cpp test_cli_uncertainty.cpp
+              LIBRARIES nlohmann_json::nlohmann_json)
 sens_add_test(test_engine_uncertainty SOURCES test_uncertainty.cpp
               LIBRARIES sens_backend_impl_hyperdual sens_backend_impl_variational)
 
