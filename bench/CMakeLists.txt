@@ -2,6 +2,7 @@
 #
 #   sens_accuracy_study     the derivative-accuracy study (issue 3); needs no Google Benchmark
 #   sens_stepwise_bench     the per-step work of `parallel`, in state steps (issue 4)
+#   sens_batch_bench        batch throughput vs threads, and the GPU batch beside it (issue 12)
 #   sens_propagation_bench  the propagation benchmark (issues 2 and 3); only when Google Benchmark
 #                           (Debian libbenchmark-dev) is found
 # Both link the backend classes directly (no plugin loading).
@@ -29,6 +30,13 @@ endif()
 # The per-step work of `parallel` in state steps (stepwise maps, compose_map vs compose_map_fixed).
 add_executable(sens_stepwise_bench stepwise_bench.cpp)
 target_link_libraries(sens_stepwise_bench PRIVATE sens_core sens_models sens_stepwise sens_flags sens_backend_impl_variational)
+
+# Batch throughput vs threads (issue 12), and the `cuda` batch beside it when the plugin loads and a
+# GPU is present; loads the backends as plugins.
+add_executable(sens_batch_bench batch_bench.cpp)
+target_link_libraries(sens_batch_bench PRIVATE sens_core sens_flags)
+get_property(sens_bench_plugins GLOBAL PROPERTY SENS_PLUGIN_TARGETS)
+add_dependencies(sens_batch_bench ${sens_bench_plugins})
 
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
