@@ -316,6 +316,7 @@ std::vector<Result> propagate_batch(const Dynamics& d, const SensitivityBackend&
   std::atomic<std::size_t> next{0}, finished{0};
   std::atomic<bool> cancelled{false}, failed{false};
   std::exception_ptr error;  // the first row that threw (bad backend output, out of memory)
+  std::exception_ptr progress_error;
   std::size_t error_row = 0;
   std::mutex error_mutex;
   CancelFlag cancel_monitor(cancelled);
@@ -350,12 +351,19 @@ std::vector<Result> propagate_batch(const Dynamics& d, const SensitivityBackend&
     if (!options.progress) {
       work();
     } else {
-      while (finished.load(std::memory_order_acquire) < total && !failed.load() && !cancelled.load()) {
-        if (!options.progress(finished.load(std::memory_order_acquire), total)) cancelled.store(true);
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      // A callback that throws cancels the batch; its exception is rethrown once the workers stop.
+      try {
+        while (finished.load(std::memory_order_acquire) < total && !failed.load() && !cancelled.load()) {
+          if (!options.progress(finished.load(std::memory_order_acquire), total)) cancelled.store(true);
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      } catch (...) {
+        progress_error = std::current_exception();
+        cancelled.store(true);
       }
     }
   }  // joins
+  if (progress_error) std::rethrow_exception(progress_error);
   if (error) {
     try {
       std::rethrow_exception(error);

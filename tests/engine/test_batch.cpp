@@ -263,6 +263,20 @@ TEST(Batch, CancellationLeavesRowsCancelledAndTheFinishedOnesIntact) {
   EXPECT_GT(cancelled, 100u) << "the batch went on after it was cancelled";
 }
 
+TEST(Batch, AProgressCallbackThatThrowsStopsTheBatchAndIsRethrown) {
+  const Counting counting;
+  BatchOptions o;
+  o.threads = 1;
+  o.progress = [](std::size_t, std::size_t) -> bool { throw std::runtime_error("callback failed"); };
+  try {
+    (void)propagate_batch(two_body(), counting, perturbed_seed_orbits(500, 1.0, 1), o);
+    FAIL() << "the callback's exception was swallowed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "callback failed");
+  }
+  EXPECT_LT(counting.runs.load(), 500) << "the batch ran to the end after its callback threw";
+}
+
 TEST(Batch, AMonitorInARowIsRefused) {
   struct Silent final : Monitor {
     bool progress(double, double, double, long) override { return true; }
