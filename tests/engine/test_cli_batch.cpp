@@ -5,10 +5,14 @@
 // with nothing written.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_test_support.hpp"
@@ -245,6 +249,43 @@ TEST(CliBatch, ProgressIsDrawnOnStandardErrorAndCleared) {
   EXPECT_NE(r.err.find("\rsens: batch "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(" of 200 rows done ("), std::string::npos) << r.err;
   EXPECT_EQ(r.err.back(), '\r');  // the line is cleared at the end
+}
+
+// Ctrl-C during a batch: the rows in flight stop, nothing is written, one line says how far it
+// got, the status is 130.
+TEST(CliBatch, SigintStopsABatchAndNothingIsWritten) {
+  TempDir dir;
+  std::string json = "[";
+  for (int i = 0; i < 400; ++i) {
+    json += i ? ",[" : "[";
+    json += state_text(perturbed_state(i));
+    json += ']';
+  }
+  json += "]";
+  write_file(dir / "rows.json", json);
+  // 400 rows of 10 revolutions at order 2 on one thread: several seconds at least.
+  const pid_t pid =
+      spawn_cli({"propagate", "--model", "two_body", "--backend", "hyperdual", "--order", "2", "--batch", "rows.json",
+                 "--tof", exact(10.0 * sens_test::seed_period()), "--threads", "1", "--progress", "--json", "out.json"},
+                dir.path(), dir / "out.txt", dir / "err.txt");
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (read_file(dir / "err.txt").find("sens: batch ") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  EXPECT_EQ(wait_exit_status(pid), 130);
+  const std::string err = read_file(dir / "err.txt");
+  const std::string last = err.substr(err.find_last_of('\r') + 1);
+  EXPECT_EQ(last.rfind("sens: interrupted by SIGINT after ", 0), 0u) << err;
+  EXPECT_NE(last.find(" of 400 rows; nothing was written\n"), std::string::npos) << err;
+  unsigned done = 400;
+  ASSERT_EQ(std::sscanf(last.c_str(), "sens: interrupted by SIGINT after %u of 400 rows", &done), 1) << err;
+  EXPECT_LT(done, 400u) << "the batch ran to its end after the signal";
+  EXPECT_EQ(read_file(dir / "out.txt"), "");
+  auto entries = dir.entries();
+  std::sort(entries.begin(), entries.end());
+  EXPECT_EQ(entries, (std::vector<std::string>{"err.txt", "out.txt", "rows.json"}));
 }
 
 }  // namespace
