@@ -1,6 +1,7 @@
 # The `sens` command-line tool. The commands live in a static library so that tests can drive
 # them through their CLI11 definitions (tests/ocp/test_ocp_cli.cpp).
 add_library(sens_cli_commands STATIC
+  sens/batch_input.cpp
   sens/cli_input.cpp
   sens/list_command.cpp
   sens/output_file.cpp
@@ -8,6 +9,7 @@ add_library(sens_cli_commands STATIC
   sens/result_format.cpp
   sens/run_control.cpp
   sens/terminal_text.cpp
+  sens/uncertainty_command.cpp
   sens/validate_command.cpp)
 target_include_directories(sens_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sens)
 target_link_libraries(sens_cli_commands
