@@ -32,7 +32,9 @@ if(SENS_HAVE_CUDA)
     "sens/sensitivity/compose.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/sensitivity/compose.hpp"
     "sens/backends/stepwise.hpp=${CMAKE_CURRENT_SOURCE_DIR}/stepwise/include/sens/backends/stepwise.hpp"
     "sens/cuda/step_args.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_args.hpp"
-    "sens/cuda/step_maps.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_maps.cuh")
+    "sens/cuda/step_maps.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_maps.cuh"
+    "sens/cuda/batch_kernel.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/batch_kernel.hpp"
+    "sens/cuda/batch.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/batch.cuh")
   file(GLOB _sens_scalar_headers RELATIVE ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/core/include/sens/scalar/*.hpp)
   foreach(h IN LISTS _sens_scalar_headers)
     if(NOT h MATCHES "eigen_support")

@@ -23,10 +23,14 @@ namespace backends::cuda {
 // maps in the 48 KB of static shared memory (docs/gpu.md, "Width").
 void check_width(const Dynamics& d);
 
+// Which module: the per-step kernels of the heterogeneous algorithm (step_maps.cuh), or the batch
+// kernel, one trajectory per thread (batch.cuh).
+enum class Kernels { step_maps, batch };
+
 // The generated NVRTC source of the kernels for a model and order (the model header and the
 // kernels are included from it). Throws Error(unsupported) for a model without device source or
 // with more parameters than the kernels take.
-[[nodiscard]] std::string generate_source(const Dynamics& d, int order);
+[[nodiscard]] std::string generate_source(const Dynamics& d, int order, Kernels kernels = Kernels::step_maps);
 
 struct Compiled {
   std::string cubin;
@@ -40,7 +44,8 @@ struct Compiled {
 // read_cache (never when verbose: a verbose compile is wanted for its log, and is not cached
 // either). read_cache = false recompiles and rewrites an entry that could not be loaded. Throws
 // Error(device) with the whole compiler log and the generated source when NVRTC fails.
-[[nodiscard]] Compiled compile(const Dynamics& d, int order, int arch, bool verbose, bool read_cache = true);
+[[nodiscard]] Compiled compile(const Dynamics& d, int order, int arch, bool verbose, bool read_cache = true,
+                               Kernels kernels = Kernels::step_maps);
 
 }  // namespace backends::cuda
 SENS_END_NAMESPACE

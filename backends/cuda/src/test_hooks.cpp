@@ -67,5 +67,13 @@ long compile_only(const Dynamics& d, int order, int arch, std::string* log, bool
   return static_cast<long>(c.cubin.size());
 }
 
+long compile_batch_only(const Dynamics& d, int order, int arch, std::string* log, bool verbose) {
+  Compiled c = compile(d, order, arch, verbose, true, Kernels::batch);
+  if (log) *log = c.log;
+  return static_cast<long>(c.cubin.size());
+}
+
+std::string batch_kernel_source(const Dynamics& d, int order) { return generate_source(d, order, Kernels::batch); }
+
 }  // namespace backends::cuda
 SENS_END_NAMESPACE

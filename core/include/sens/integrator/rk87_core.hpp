@@ -292,6 +292,151 @@ struct NoObserver {
   SENS_HD void operator()(double, double, const S*, const S*) const {}
 };
 
+// One adaptive integration between two attempts: what integrate() below keeps from one step to the
+// next, exposed so that a caller can advance many integrations one attempt at a time (the GPU
+// batch kernel, backends/cuda/kernels/batch_kernel.hpp: each thread interleaves the trajectories it
+// takes without leaving the step loop). begin() starts one, attempt() makes one attempt (an
+// accepted or rejected step, or the detection of an end), finish() hands back the state.
+// integrate() is exactly begin + attempt until it returns false + finish, so every caller does
+// the same operations in the same order.
+template <class S>
+struct Integration {
+  IntegrationStats st;  // the outcome so far; complete (t_end included) once running is false
+  double t = 0.0;       // the time reached (the start of the next attempt)
+  double tf = 0.0;
+  double dir = 1.0;  // sign of tf - t0
+  double h = 0.0;    // the magnitude the controller wants for the next attempt
+  bool after_reject = false, reject_non_finite = false;
+  bool running = false;
+  S* k = nullptr;   // the 13 stage derivatives; stage 0 holds f(t, xc) between attempts
+  S* y = nullptr;   // the stage state
+  S* xc = nullptr;  // the state at t
+  S* xn = nullptr;  // the candidate state of the attempt
+};
+
+namespace detail {
+template <class S>
+SENS_HD inline bool stop(Integration<S>& it) {
+  it.st.t_end = it.t;
+  it.running = false;
+  return false;
+}
+}  // namespace detail
+
+// Starts the integration of x0 (n components) from t0 to tf in `work` (workspace_size(n) scalars):
+// copies x0 into it, evaluates f(t0, x0) and picks the first step size. Returns it.running: false
+// when there is nothing to do (tf == t0) or f(t0, x0) is not finite (status non_finite). x0 may
+// be the last n scalars of `work` (the candidate buffer, not written before the first attempt).
+template <class S, class Rhs>
+SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const S* x0, const IntegratorOptions& opt,
+                          S* work, Integration<S>& it) {
+  it.st = IntegrationStats{};
+  it.st.t_end = t0;
+  it.t = t0;
+  it.tf = tf;
+  it.after_reject = false;
+  it.reject_non_finite = false;
+  it.running = false;
+  it.k = work;
+  it.y = work + 13 * n;
+  it.xc = work + 14 * n;
+  it.xn = work + 15 * n;
+  for (int i = 0; i < n; ++i) it.xc[i] = x0[i];
+  if (tf == t0) return false;
+
+  it.dir = tf > t0 ? 1.0 : -1.0;
+  const double span = detail::magnitude(tf - t0);
+  const double cap = opt.max_step > 0.0 ? detail::min_of(opt.max_step, span) : span;
+  f(t0, static_cast<const S*>(it.xc), it.k);
+  ++it.st.rhs_evaluations;
+  if (!detail::values_finite(n, it.k)) {
+    it.st.status = IntegrationStatus::non_finite;
+    return false;
+  }
+  it.h = opt.initial_step > 0.0 ? detail::min_of(opt.initial_step, cap)
+                                : starting_step(f, n, n_err, t0, it.dir, cap, static_cast<const S*>(it.xc), opt, it.k,
+                                                it.y, it.st.rhs_evaluations);
+  it.running = true;
+  return true;
+}
+
+// One attempt of a running integration: a step of the size the controller wants, accepted (the
+// observer hears of it and the state moves on) or rejected (the size shrinks), or the end (tf
+// reached, underflow, too many steps, a non-finite value, the observer's stop). Returns
+// it.running. The outcomes are those of the top of this file.
+template <class S, class Rhs, class Observer>
+SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& opt, Integration<S>& it, Observer& obs) {
+  constexpr double eps = 2.220446049250313080847e-16;  // DBL_EPSILON
+  IntegrationStats& st = it.st;
+  const double t = it.t, h = it.h, dir = it.dir;
+  // h is the magnitude the controller wants for this attempt. A NaN or zero h, or one that does
+  // not move t, is an underflow.
+  const double floor = detail::max_of(opt.min_step, 16.0 * eps * detail::magnitude(t));
+  if (!(h >= floor) || !(h > 0.0) || t + dir * h == t) {
+    st.status = it.reject_non_finite ? IntegrationStatus::non_finite : IntegrationStatus::step_size_underflow;
+    return detail::stop(it);
+  }
+  if (st.steps + st.rejected_steps >= opt.max_steps) {
+    st.status = IntegrationStatus::too_many_steps;
+    return detail::stop(it);
+  }
+  const double remaining = it.tf - t;
+  const bool last = 1.01 * h >= detail::magnitude(remaining);
+  const double hs = last ? remaining : dir * h;
+
+  stages(f, n, t, hs, static_cast<const S*>(it.xc), it.xn, it.k, it.y);
+  st.rhs_evaluations += 12;
+  const double err = error_norm(n, n_err, hs, static_cast<const S*>(it.xc), static_cast<const S*>(it.xn),
+                                static_cast<const S*>(it.k), opt);
+  const double h_used = detail::magnitude(hs);
+  if (err <= 1.0 && detail::values_finite(n, it.xn)) {  // accepted (false for NaN)
+    if (!detail::parts_finite(n, it.xn)) {              // finite values, non-finite derivative parts
+      st.status = IntegrationStatus::non_finite;
+      return detail::stop(it);
+    }
+    const bool go_on = detail::observe(obs, t, hs, static_cast<const S*>(it.xc), static_cast<const S*>(it.xn), 0);
+    S* tmp = it.xc;
+    it.xc = it.xn;
+    it.xn = tmp;
+    it.t = last ? it.tf : t + hs;
+    ++st.steps;
+    st.last_step = hs;
+    if (!go_on) {
+      st.status = IntegrationStatus::cancelled;
+      return detail::stop(it);
+    }
+    if (last) return detail::stop(it);
+    f(it.t, static_cast<const S*>(it.xc), it.k);
+    ++st.rhs_evaluations;
+    if (!detail::values_finite(n, it.k)) {
+      st.status = IntegrationStatus::non_finite;
+      return detail::stop(it);
+    }
+    double fac = err == 0.0 ? opt.fac_max
+                            : detail::clamp_to(opt.safety * detail::inverse_eighth_root(err), opt.fac_min, opt.fac_max);
+    if (it.after_reject) fac = detail::min_of(fac, 1.0);
+    it.h = h_used * fac;
+    it.after_reject = false;
+    it.reject_non_finite = false;
+  } else {  // rejected; stage 0 of k = f(t, x) is still valid
+    ++st.rejected_steps;
+    it.reject_non_finite = !::sens::detail::is_finite(err) || !detail::values_finite(n, it.xn);
+    const double fac =
+        it.reject_non_finite ? opt.fac_min : detail::max_of(opt.fac_min, opt.safety * detail::inverse_eighth_root(err));
+    it.h = h_used * fac;
+    it.after_reject = true;
+  }
+  if (opt.max_step > 0.0) it.h = detail::min_of(it.h, opt.max_step);
+  return true;
+}
+
+// The state at it.st.t_end (n components) into x, and the outcome.
+template <class S>
+SENS_HD inline IntegrationStats finish(int n, const Integration<S>& it, S* x) {
+  for (int i = 0; i < n; ++i) x[i] = it.xc[i];
+  return it.st;
+}
+
 // Adaptive integration of x (n components, in/out) from t0 to tf (tf < t0 integrates backwards;
 // tf == t0 returns at once with 0 steps). Step-size control uses the real parts of the first n_err
 // components. work holds workspace_size(n) scalars. obs(t_j, h_j, x_j, x_j_plus_1) is called after
@@ -302,97 +447,11 @@ struct NoObserver {
 template <class S, class Rhs, class Observer>
 SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double tf, S* x, const IntegratorOptions& opt,
                                    S* work, Observer& obs) {
-  IntegrationStats st;
-  st.t_end = t0;
-  if (tf == t0) return st;
-
-  const double dir = tf > t0 ? 1.0 : -1.0;
-  const double span = detail::magnitude(tf - t0);
-  const double cap = opt.max_step > 0.0 ? detail::min_of(opt.max_step, span) : span;
-  constexpr double eps = 2.220446049250313080847e-16;  // DBL_EPSILON
-
-  S* k = work;
-  S* y = work + 13 * n;
-  S* xc = work + 14 * n;
-  S* xn = work + 15 * n;
-  for (int i = 0; i < n; ++i) xc[i] = x[i];
-  double t = t0;
-
-  f(t, static_cast<const S*>(xc), k);
-  ++st.rhs_evaluations;
-  if (!detail::values_finite(n, k)) {
-    st.status = IntegrationStatus::non_finite;
-    return st;
-  }
-  double h = opt.initial_step > 0.0
-                 ? detail::min_of(opt.initial_step, cap)
-                 : starting_step(f, n, n_err, t0, dir, cap, static_cast<const S*>(xc), opt, k, y, st.rhs_evaluations);
-
-  bool after_reject = false, reject_non_finite = false;
-  for (;;) {
-    // h is the magnitude the controller wants for this attempt. A NaN or zero h, or one that does
-    // not move t, is an underflow.
-    const double floor = detail::max_of(opt.min_step, 16.0 * eps * detail::magnitude(t));
-    if (!(h >= floor) || !(h > 0.0) || t + dir * h == t) {
-      st.status = reject_non_finite ? IntegrationStatus::non_finite : IntegrationStatus::step_size_underflow;
-      break;
+  Integration<S> it;
+  if (begin(f, n, n_err, t0, tf, static_cast<const S*>(x), opt, work, it))
+    while (attempt(f, n, n_err, opt, it, obs)) {
     }
-    if (st.steps + st.rejected_steps >= opt.max_steps) {
-      st.status = IntegrationStatus::too_many_steps;
-      break;
-    }
-    const double remaining = tf - t;
-    const bool last = 1.01 * h >= detail::magnitude(remaining);
-    const double hs = last ? remaining : dir * h;
-
-    stages(f, n, t, hs, static_cast<const S*>(xc), xn, k, y);
-    st.rhs_evaluations += 12;
-    const double err =
-        error_norm(n, n_err, hs, static_cast<const S*>(xc), static_cast<const S*>(xn), static_cast<const S*>(k), opt);
-    const double h_used = detail::magnitude(hs);
-    if (err <= 1.0 && detail::values_finite(n, xn)) {  // accepted (false for NaN)
-      if (!detail::parts_finite(n, xn)) {              // finite values, non-finite derivative parts
-        st.status = IntegrationStatus::non_finite;
-        break;
-      }
-      const bool go_on = detail::observe(obs, t, hs, static_cast<const S*>(xc), static_cast<const S*>(xn), 0);
-      S* tmp = xc;
-      xc = xn;
-      xn = tmp;
-      t = last ? tf : t + hs;
-      ++st.steps;
-      st.last_step = hs;
-      if (!go_on) {
-        st.status = IntegrationStatus::cancelled;
-        break;
-      }
-      if (last) break;
-      f(t, static_cast<const S*>(xc), k);
-      ++st.rhs_evaluations;
-      if (!detail::values_finite(n, k)) {
-        st.status = IntegrationStatus::non_finite;
-        break;
-      }
-      double fac = err == 0.0
-                       ? opt.fac_max
-                       : detail::clamp_to(opt.safety * detail::inverse_eighth_root(err), opt.fac_min, opt.fac_max);
-      if (after_reject) fac = detail::min_of(fac, 1.0);
-      h = h_used * fac;
-      after_reject = false;
-      reject_non_finite = false;
-    } else {  // rejected; stage 0 of k = f(t, x) is still valid
-      ++st.rejected_steps;
-      reject_non_finite = !::sens::detail::is_finite(err) || !detail::values_finite(n, xn);
-      const double fac =
-          reject_non_finite ? opt.fac_min : detail::max_of(opt.fac_min, opt.safety * detail::inverse_eighth_root(err));
-      h = h_used * fac;
-      after_reject = true;
-    }
-    if (opt.max_step > 0.0) h = detail::min_of(h, opt.max_step);
-  }
-  st.t_end = t;
-  for (int i = 0; i < n; ++i) x[i] = xc[i];
-  return st;
+  return finish(n, it, x);
 }
 
 // Replays a recorded mesh: step j goes from t[j] with signed size h[j], j = 0..m-1, with no step

@@ -66,6 +66,12 @@ std::string kernel_source(const Dynamics& dynamics, int order);
 // log (ptxas resource usage when verbose) goes to *log.
 long compile_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr, bool verbose = false);
 
+// The same for the batch kernel (one trajectory per thread, run_batch; kernels/batch.cuh), and its
+// generated source.
+long compile_batch_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr,
+                        bool verbose = false);
+std::string batch_kernel_source(const Dynamics& dynamics, int order);
+
 }  // namespace cuda
 
 }  // namespace backends
