@@ -60,7 +60,8 @@ if(SENS_HAVE_CUDA)
 
   sens_add_backend(cuda
                    SOURCES cuda/src/cuda.cpp cuda/src/cuda_error.cpp cuda/src/device_state.cpp cuda/src/executor.cpp
-                           cuda/src/launch.cpp cuda/src/nvrtc_compile.cpp cuda/src/test_hooks.cpp ${_out}
+                           cuda/src/launch.cpp cuda/src/nvrtc_compile.cpp cuda/src/test_hooks.cpp
+                           cuda/src/batch_host.cpp cuda/src/batch_run.cpp ${_out}
                    LIBRARIES sens_stepwise_driver CUDA::cudart_static CUDA::nvrtc fmt::fmt)
   # src/ for the embedded headers' table, kernels/ for step_args.hpp (the kernels' argument block).
   target_include_directories(sens_backend_impl_cuda PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/src

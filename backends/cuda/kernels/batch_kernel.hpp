@@ -97,8 +97,8 @@ struct BatchWorker {
     diff::seed(seeds, row, 0, N, x0);
     diff::seed(seeds, row + N, N, M, u);
     Rhs f{u, p};
-    return rk87::begin(f, N, N, row[a.row_doubles - 2], row[a.row_doubles - 1], static_cast<const S*>(x0), opt,
-                       work, it);
+    return rk87::begin(f, N, N, row[a.row_doubles - 2], row[a.row_doubles - 1], static_cast<const S*>(x0), opt, work,
+                       it);
   }
 
   // Writes row r's final scalars (flat) and its statistics.

@@ -8,8 +8,11 @@
 //   device_state.hpp   per device: modules, stream slots, events (process-wide)
 //   launch.hpp         the kernel launches of one sub-trajectory
 //   executor.hpp       the executor of the stepwise driver
+//   batch_run.hpp      the GPU batch on the device (run_batch); batch_host.cpp its host side
+//                      (sens/backends/cuda_batch.hpp: eligibility, chunks, rows, results)
 //   cuda.cpp           the backend (this file); test_hooks.cpp the functions the tests call
-//   ../kernels/        step_maps.cuh (the kernels) and step_args.hpp (their argument block)
+//   ../kernels/        step_maps.cuh (the kernels) and step_args.hpp (their argument block);
+//                      batch.cuh and batch_kernel.hpp (the batch kernel, its worker and layout)
 // The CUDA runtime is linked statically (cudart_static) and loads the driver lazily, so the
 // plugin loads on a machine without a GPU or driver and propagate() says so with an
 // Error(device); libcuda is never linked directly.
@@ -18,10 +21,13 @@
 #include <memory>
 #include <mutex>
 #include <sens/backends/cuda.hpp>
+#include <sens/backends/cuda_batch.hpp>
 #include <sens/backends/stepwise_driver.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "batch_run.hpp"
 #include "cuda_error.hpp"
 #include "device_state.hpp"
 #include "executor.hpp"
@@ -52,14 +58,46 @@ std::vector<OptionSpec> cuda_options() {
            "tree: the seed's balanced in-block tree, then across blocks and sub-trajectories (~1e-9 after 100 "
            "revolutions)"},
           {"chunk", "16", "steps per chunk of reduce=chunked (>= 1)"},
-          {"device", "0", "CUDA device index"}};
+          {"device", "0", "CUDA device index"},
+          {"batch", "gpu",
+           "propagate_batch: gpu = one whole trajectory per GPU thread (orders 1 and 2; rows with times, wrt or "
+           "record_mesh go to the CPU path); cpu = each row through this backend's propagation on CPU threads"},
+          {"batch_block", "128", "threads per block of the batch kernel (multiple of 32, <= 1024)"},
+          {"batch_blocks_per_sm", "0",
+           "resident blocks per SM of the persistent batch kernel (0: as many as its registers allow)"},
+          {"batch_chunk", "0",
+           "rows per chunk streamed through device memory (0: 16 resident threads' worth, at most 256 MiB of rows "
+           "and results)"}};
 }
 
 class Backend final : public SensitivityBackend {
  public:
   Backend() : SensitivityBackend({cuda::name, cuda::description, {1, 2}, true, cuda_options()}) {}
   Result run(const Dynamics& d, const Problem& p) const override;
+  bool run_batch(const Dynamics& d, std::span<const Problem> rows, std::vector<Result>& results) const override;
 };
+
+// The GPU batch (issue 12): when the rows are of a kind it takes (batch::ineligible) and a device
+// is there; otherwise false, and propagate_batch runs each row through run() on CPU threads (which
+// also reports what the GPU batch does not check itself, e.g. a missing device or bad integrator
+// options, with run()'s own messages).
+bool Backend::run_batch(const Dynamics& d, std::span<const Problem> rows, std::vector<Result>& results) const {
+  if (!batch::ineligible(d, rows).empty()) return false;
+  const OptionValues opts(*this, rows.front().options);
+  if (opts.choice("batch", {"gpu", "cpu"}) == "cpu") return false;
+  BatchConfig cfg;
+  cfg.device = static_cast<int>(opts.integer("device", 0, 1023));
+  cfg.block = static_cast<int>(opts.integer("batch_block", 32, 1024));
+  if (cfg.block % 32 != 0)
+    throw Error(
+        ErrorKind::invalid_input,
+        fmt::format("backend 'cuda': option batch_block must be a multiple of 32, but {} was given", cfg.block));
+  cfg.blocks_per_sm = static_cast<int>(opts.integer("batch_blocks_per_sm", 0, 64));
+  cfg.chunk = opts.integer("batch_chunk", 0, 1L << 40);
+  if (!device_available(nullptr, cfg.device)) return false;
+  run_batch_on_device(d, rows, cfg, results);
+  return true;
+}
 
 Result Backend::run(const Dynamics& d, const Problem& p) const {
   const OptionValues opts(*this, p.options);

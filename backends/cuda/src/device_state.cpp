@@ -15,7 +15,8 @@ namespace backends::cuda {
 
 namespace {
 
-cudaError_t load(Module& m, const std::string& cubin) {
+template <class M>
+cudaError_t load(M& m, const std::string& cubin) {
   return cudaLibraryLoadData(&m.library, cubin.data(), nullptr, nullptr, 0, nullptr, nullptr, 0);
 }
 
@@ -45,6 +46,40 @@ const Module& DeviceState::module(const Dynamics& d, int order) {
   m.from_cache = c.from_cache;
   m.cache_note = std::move(c.cache_note);
   return m_modules.emplace(std::move(mkey), std::move(m)).first->second;
+}
+
+const BatchModule& DeviceState::batch_module(const Dynamics& d, int order) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string mkey = fmt::format("{}|{}|{}|", order, d.device_type_name(), d.state_dim() + d.control_dim());
+  mkey += d.device_source();
+  auto it = m_batch_modules.find(mkey);
+  if (it != m_batch_modules.end()) return it->second;
+  Compiled c = compile(d, order, arch, false, true, Kernels::batch);
+  BatchModule m;
+  cudaError_t e = load(m, c.cubin);
+  if (e != cudaSuccess && c.from_cache) {  // a stale or damaged cache entry: compile it again
+    (void)cudaGetLastError();
+    c = compile(d, order, arch, false, false, Kernels::batch);
+    e = load(m, c.cubin);
+  }
+  check(e, "cudaLibraryLoadData (batch kernel)");
+  check(cudaLibraryGetKernel(&m.kernel, m.library, "sens_batch"), "cudaLibraryGetKernel(sens_batch)");
+  m.compile_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  m.from_cache = c.from_cache;
+  m.cache_note = std::move(c.cache_note);
+  return m_batch_modules.emplace(std::move(mkey), std::move(m)).first->second;
+}
+
+BatchSlot& DeviceState::batch_slot(int k) {
+  while (static_cast<int>(m_batch_slots.size()) <= k) {
+    BatchSlot s;
+    s.stream = make_stream();
+    s.start = make_event(cudaEventDefault);
+    s.after_kernel = make_event(cudaEventDefault);
+    s.done = make_event(cudaEventDefault);
+    m_batch_slots.push_back(std::move(s));
+  }
+  return m_batch_slots[static_cast<std::size_t>(k)];
 }
 
 LaunchEvents& DeviceState::launch_events(std::size_t k) {

@@ -30,6 +30,25 @@ struct Module {
   std::string cache_note;  // why the disk cache was not written, if it was not
 };
 
+// The batch kernel of one model and order (batch.cuh), loaded on the device.
+struct BatchModule {
+  cudaLibrary_t library = nullptr;  // never unloaded
+  cudaKernel_t kernel = nullptr;
+  double compile_seconds = 0.0;
+  bool from_cache = false;
+  std::string cache_note;
+};
+
+// One chunk of a batch in flight: its rows and results in pinned host memory and on the device,
+// the work counter, the stream, and events around the kernel.
+struct BatchSlot {
+  Stream stream;
+  Event start, after_kernel, done;
+  PinnedBuffer h_rows, h_options, h_out, h_stats;
+  DeviceBuffer d_rows, d_options, d_out, d_stats, d_next;
+  long long first = 0, count = 0;  // the chunk's rows in the batch; count 0: none in flight
+};
+
 // The timing events of one sub-trajectory's launch (read after the integration).
 struct LaunchEvents {
   Event start, after_step, after_chunks, stop;
@@ -58,6 +77,10 @@ class DeviceState {
   // The kernels of a model for this device, compiled (or read from the disk cache) on first use.
   // A cached cubin that does not load is compiled again and rewritten.
   const Module& module(const Dynamics& d, int order);
+  // The batch kernel of a model for this device, compiled (or read from the disk cache) on first use.
+  const BatchModule& batch_module(const Dynamics& d, int order);
+  // Batch slot k (stream and events created on first use); references stay valid.
+  BatchSlot& batch_slot(int k);
   // The events of launch k of a propagation (reused by the next one); references stay valid.
   LaunchEvents& launch_events(std::size_t k);
   // Slot k, with its stream and event (created on first use); references stay valid.
@@ -67,6 +90,8 @@ class DeviceState {
   std::map<std::string, Module> m_modules;
   std::deque<LaunchEvents> m_events;
   std::deque<Slot> m_slots;
+  std::map<std::string, BatchModule> m_batch_modules;
+  std::deque<BatchSlot> m_batch_slots;
 };
 
 // The state of device `device`, made current on first use. Throws Error(device) naming what is
