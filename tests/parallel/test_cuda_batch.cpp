@@ -1,22 +1,68 @@
-// The GPU batch of the `cuda` backend (issue 12, item 3): one trajectory per GPU thread.
+// The GPU batch of the `cuda` backend (issue 12, item 3): one whole trajectory per GPU thread.
+//
+// Without a device (here and in CI): NVRTC compiles the batch kernel of every model for sm_90; the
+// kernel's worker (kernels/batch_kernel.hpp, the code each GPU thread runs) runs on the CPU over
+// the rows as the host packs them, and the results as the host assembles them equal `dual` /
+// `hyperdual` bit for bit, failing rows included, also with several workers sharing one counter;
+// the rules for what the GPU batch takes, the chunk sizes, and the fallback without a device.
+// On a device: the GPU batch against `dual` / `hyperdual` row by row (max relative difference
+// printed, bound asserted, same step counts) at orders 1 and 2 on every model, failing rows, a
+// batch of many chunks, and a batch of many trajectories per thread.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
+#include <memory>
+#include <random>
 #include <sens/backends/cuda.hpp>
+#include <sens/backends/cuda_batch.hpp>
+#include <sens/batch.hpp>
+#include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
+#include "batch_kernel.hpp"
 #include "cases.hpp"
+#include "sens_test/owned_backend.hpp"
+#include "sens_test/test_model.hpp"
 
 namespace {
 
 using namespace sens_test;
+namespace batch = sens::backends::cuda::batch;
 
-// NVRTC compiles the batch kernel of every model at orders 1 and 2 for sm_90, without a device,
-// and prints ptxas's resource usage (registers, stack frame, spills).
+#define SENS_REQUIRE_DEVICE()                                                             \
+  do {                                                                                    \
+    std::string why;                                                                      \
+    if (!sens::backends::cuda::device_available(&why)) GTEST_SKIP() << "no GPU: " << why; \
+  } while (0)
+
+// ptxas's resource lines for the kernel entry (registers, stack frame, spills), not the warnings.
+std::string resource_lines(const std::string& log) {
+  std::string out, line;
+  std::istringstream in(log);
+  bool entry = false;
+  while (std::getline(in, line)) {
+    if (line.find("Function properties for") != std::string::npos) entry = line.find("sens_batch") != std::string::npos;
+    const bool resources =
+        line.find("registers") != std::string::npos || (entry && line.find("stack frame") != std::string::npos);
+    if (resources) out += "\n    " + line;
+  }
+  return out;
+}
+
+// NVRTC compiles the batch kernel for sm_90, without a device, and prints ptxas's resource usage:
+// every model at order 1 and two_body at order 2 (an order-2 compile takes a minute of ptxas; set
+// SENS_TEST_NVRTC_ALL=1 for all of them; bench/device/run.sh compiles all ten on the device).
 TEST(CudaBatchNvrtc, CompilesTheBatchKernelOfEveryModelForSm90WithoutADevice) {
+  const bool all = std::getenv("SENS_TEST_NVRTC_ALL") != nullptr;
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
+      if (order == 2 && !all && c.name != "two_body") continue;
       std::string log;
       long size = 0;
       try {
@@ -25,10 +71,444 @@ TEST(CudaBatchNvrtc, CompilesTheBatchKernelOfEveryModelForSm90WithoutADevice) {
         ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
       }
       EXPECT_GT(size, 0) << c.name;
-      std::cout << "[ nvrtc batch ] " << c.name << " order " << order << ": cubin " << size << " bytes; ptxas: " << log
-                << "\n";
+      std::cout << "[ nvrtc batch ] " << c.name << " order " << order << ": cubin " << size << " bytes"
+                << resource_lines(log) << "\n";
     }
   }
+}
+
+// With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with the batch
+// kernels (SENS_CUDA_PRECOMPILE_ONLY=<model>:<order> for one), as bench/device/run.sh does.
+TEST(CudaBatchNvrtc, PopulateCacheWhenAsked) {
+  const char* arch = std::getenv("SENS_CUDA_PRECOMPILE");
+  if (arch == nullptr) GTEST_SKIP() << "set SENS_CUDA_PRECOMPILE=90 to fill the module cache";
+  const char* only = std::getenv("SENS_CUDA_PRECOMPILE_ONLY");
+  for (const auto& c : all_cases())
+    for (int order : {1, 2}) {
+      if (only != nullptr && std::string(only) != c.name + ":" + std::to_string(order)) continue;
+      EXPECT_GT(sens::backends::cuda::compile_batch_only(*c.dynamics, order, std::atoi(arch)), 0) << c.name;
+    }
+}
+
+// `count` rows around the case's initial state (1e-4 relative on each component, a different
+// fraction of the case's time of flight on some), parameters resolved, at `order`.
+std::vector<sens::Problem> perturbed_rows(const Case& c, int order, int count, double tol = 1e-13, unsigned seed = 12) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<sens::Problem> rows;
+  for (int k = 0; k < count; ++k) {
+    sens::Problem p = problem_for(c, order, tol);
+    p.params = sens::default_parameters(*c.dynamics);
+    if (k > 0)
+      for (double& x : p.x0) x *= 1.0 + 1e-4 * g(rng);
+    if (k % 3 == 2) p.tf *= 0.5 + 0.25 * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    rows.push_back(p);
+  }
+  return rows;
+}
+
+// The reference of row p: `dual` (order 1) or `hyperdual` (order 2) on the CPU.
+sens::Result cpu_reference(const Case& c, const sens::Problem& p) {
+  return sens::propagate(*c.dynamics, forward_mode_backend(p.order), p);
+}
+
+// The batch kernel's worker run on the CPU over the packed rows, by `threads` workers sharing one
+// counter (the device's atomicAdd), and the results assembled as run_batch does.
+template <class Model, int ORDER>
+std::vector<sens::Result> emulate(const sens::Dynamics& d, const std::vector<sens::Problem>& rows, int threads) {
+  constexpr int n = Model::state_dim, w = n + Model::control_dim;
+  using Worker = sens::cuda_kernels::BatchWorker<Model, n, w, ORDER>;
+  const std::size_t count = rows.size();
+  const int rd = batch::row_doubles(d), od = batch::out_doubles(d, ORDER);
+  std::vector<double> in(count * rd), out(count * od, std::numeric_limits<double>::quiet_NaN());
+  std::vector<sens::IntegratorOptions> opts(count);
+  std::vector<sens::IntegrationStats> stats(count);
+  // In two pieces, as two chunks would be packed.
+  batch::pack_rows(d, rows, 0, count / 2, in.data(), opts.data());
+  batch::pack_rows(d, rows, count / 2, count - count / 2, in.data() + (count / 2) * rd, opts.data() + count / 2);
+  std::atomic<unsigned long long> next{0};
+  sens::cuda_kernels::BatchArgs a{};
+  a.count = static_cast<long long>(count);
+  a.row_doubles = rd;
+  a.rows = in.data();
+  a.options = opts.data();
+  a.out = out.data();
+  a.stats = stats.data();
+  auto work = [&] {
+    auto worker = std::make_unique<Worker>();  // tens of KB at order 2: not on the stack
+    worker->run(a, [&] { return static_cast<long long>(next.fetch_add(1)); });
+  };
+  std::vector<std::jthread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  pool.clear();
+  std::vector<sens::Result> results;
+  for (std::size_t i = 0; i < count; ++i) results.push_back(batch::assemble(d, rows[i], &out[i * od], stats[i]));
+  return results;
+}
+
+std::vector<sens::Result> emulate_case(const Case& c, const std::vector<sens::Problem>& rows, int threads) {
+  using namespace sens::models;
+  const int order = rows.front().order;
+  auto go = [&]<class M>(M*) {
+    return order == 1 ? emulate<M, 1>(*c.dynamics, rows, threads) : emulate<M, 2>(*c.dynamics, rows, threads);
+  };
+  if (c.name == "two_body") return go(static_cast<TwoBody*>(nullptr));
+  if (c.name == "two_body_j2") return go(static_cast<TwoBodyJ2*>(nullptr));
+  if (c.name == "cr3bp") return go(static_cast<Cr3bp*>(nullptr));
+  if (c.name == "orbit_raising") return go(static_cast<OrbitRaising*>(nullptr));
+  if (c.name == "shuttle_reentry") return go(static_cast<ShuttleReentry*>(nullptr));
+  ADD_FAILURE() << "no model type for case " << c.name;
+  return {};
+}
+
+// The message after the backend's name ("dual: ..." and "cuda: ..." say the same thing).
+std::string after_backend(const std::string& m) {
+  const auto colon = m.find(": ");
+  return colon == std::string::npos ? m : m.substr(colon + 2);
+}
+
+void expect_bitwise(const sens::Result& a, const sens::Result& ref, const std::string& what) {
+  EXPECT_EQ(a.status, ref.status) << what;
+  EXPECT_EQ(after_backend(a.message), after_backend(ref.message)) << what;
+  EXPECT_EQ(a.t_end, ref.t_end) << what;
+  EXPECT_EQ(a.steps, ref.steps) << what;
+  EXPECT_EQ(a.rejected_steps, ref.rejected_steps) << what;
+  EXPECT_EQ(a.rhs_evaluations, ref.rhs_evaluations) << what;
+  EXPECT_EQ(a.xf, ref.xf) << what;
+  EXPECT_EQ(a.stm, ref.stm) << what;
+  EXPECT_EQ(a.dxf_du, ref.dxf_du) << what;
+  EXPECT_EQ(a.stt, ref.stt) << what;
+  EXPECT_EQ(a.d2xf_dz2, ref.d2xf_dz2) << what;
+}
+
+// The worker of the GPU threads, run on the CPU, with the host's packing and assembly: `dual` and
+// `hyperdual` bit for bit on every model (+ - * / and the libm functions are the same here), with
+// three workers taking rows from one counter as the GPU threads do.
+TEST(CudaBatchHost, TheKernelsWorkerOnTheCpuIsDualAndHyperdualBitForBit) {
+  for (const auto& c : all_cases()) {
+    for (int order : {1, 2}) {
+      const int count = order == 1 ? 12 : (c.name == "two_body" ? 6 : 3);
+      const auto rows = perturbed_rows(c, order, count);
+      const auto got = emulate_case(c, rows, 3);
+      ASSERT_EQ(got.size(), rows.size());
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const auto ref = cpu_reference(c, rows[i]);
+        ASSERT_TRUE(ref.ok()) << ref.message;
+        expect_bitwise(got[i], ref, c.name + " order " + std::to_string(order) + " row " + std::to_string(i));
+      }
+    }
+  }
+}
+
+// Failing rows carry their own status, message, t_end and partial result, as on the CPU, and do
+// not disturb the rows around them: too many steps, a step-size floor above the span (underflow),
+// a singular start (r = 0: non-finite), tf == t0 (no step, identities), a backward propagation.
+std::vector<sens::Problem> rows_with_failures(const Case& c, int order) {
+  auto rows = perturbed_rows(c, order, 7);
+  rows[1].integrator.max_steps = 5;
+  rows[2].integrator.min_step = 1e9;
+  for (double& x : rows[3].x0) x = 0.0;
+  rows[4].tf = rows[4].t0;
+  rows[5].tf = -0.3 * rows[5].tf;
+  return rows;
+}
+
+TEST(CudaBatchHost, FailingRowsAreTheCpusOnTheirOwnRows) {
+  const Case c = all_cases()[0];
+  for (int order : {1, 2}) {
+    const auto rows = rows_with_failures(c, order);
+    const auto got = emulate_case(c, rows, 2);
+    const sens::IntegrationStatus expected[] = {sens::IntegrationStatus::success,
+                                                sens::IntegrationStatus::too_many_steps,
+                                                sens::IntegrationStatus::step_size_underflow,
+                                                sens::IntegrationStatus::non_finite,
+                                                sens::IntegrationStatus::success,
+                                                sens::IntegrationStatus::success,
+                                                sens::IntegrationStatus::success};
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const auto ref = cpu_reference(c, rows[i]);
+      EXPECT_EQ(ref.status, expected[i]) << "row " << i << ": " << ref.message;
+      expect_bitwise(got[i], ref, "order " + std::to_string(order) + " row " + std::to_string(i));
+      if (!got[i].ok()) {
+        EXPECT_EQ(got[i].message.rfind("cuda: ", 0), 0u) << got[i].message;
+        std::cout << "[ row " << i << " ] " << got[i].message << "\n";
+      }
+    }
+    EXPECT_EQ(got[4].steps, 0);
+    EXPECT_EQ(got[4].stm[0], 1.0);
+  }
+}
+
+TEST(CudaBatchHost, PackedRowsAndTheirLayout) {
+  const Case c = all_cases()[3];  // orbit_raising: 4 states, 1 control, parameters
+  ASSERT_EQ(c.name, "orbit_raising");
+  const auto& d = *c.dynamics;
+  const int np = static_cast<int>(d.parameter_specs().size());
+  EXPECT_EQ(batch::row_doubles(d), 4 + 1 + np + 2);
+  EXPECT_EQ(batch::out_doubles(d, 1), 4 * (1 + 5));
+  EXPECT_EQ(batch::out_doubles(d, 2), 4 * (1 + 5 + 15));
+  EXPECT_EQ(sens::cuda_kernels::batch_parts(6, 2), 28);  // HyperDual<6>: value, 6, 21 (the symmetric half)
+  EXPECT_EQ(batch::bytes_per_row(d, 1), (batch::row_doubles(d) + batch::out_doubles(d, 1)) * sizeof(double) +
+                                            sizeof(sens::IntegratorOptions) + sizeof(sens::IntegrationStats));
+  auto rows = perturbed_rows(c, 1, 3);
+  rows[2].t0 = 0.25;
+  rows[2].integrator.rtol = 1e-9;
+  const int rd = batch::row_doubles(d);
+  std::vector<double> in(2 * rd);
+  std::vector<sens::IntegratorOptions> opts(2);
+  batch::pack_rows(d, rows, 1, 2, in.data(), opts.data());  // rows 1 and 2
+  for (int k = 0; k < 2; ++k) {
+    const auto& p = rows[1 + k];
+    const double* r = &in[k * rd];
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(r[i], p.x0[i]);
+    EXPECT_EQ(r[4], p.u[0]);
+    for (int i = 0; i < np; ++i) EXPECT_EQ(r[5 + i], p.params[i]);
+    EXPECT_EQ(r[rd - 2], p.t0);
+    EXPECT_EQ(r[rd - 1], p.tf);
+    EXPECT_EQ(opts[k].rtol, p.integrator.rtol);
+    EXPECT_EQ(opts[k].max_steps, p.integrator.max_steps);
+  }
+}
+
+TEST(CudaBatchHost, ChunkSizes) {
+  // 16 resident threads' worth, within the budget, within the batch, at least one row.
+  EXPECT_EQ(batch::chunk_rows(1'000'000, 33792, 256, std::size_t{256} << 20, 0), 16 * 33792);
+  EXPECT_EQ(batch::chunk_rows(1'000'000, 33792, 1760, std::size_t{256} << 20, 0), (256LL << 20) / 1760);
+  EXPECT_EQ(batch::chunk_rows(1000, 33792, 1760, std::size_t{256} << 20, 0), 1000);
+  EXPECT_EQ(batch::chunk_rows(1000, 33792, 1760, std::size_t{256} << 20, 7), 7);
+  EXPECT_EQ(batch::chunk_rows(1000, 33792, 1760, 100, 0), 1);
+  EXPECT_EQ(batch::chunk_rows(5, 0, 1760, 1 << 20, 0), 5);
+}
+
+struct NineStates : sens_test::GenericModel<9> {
+  static constexpr const char* name = "nine_states";
+  static constexpr const char* description = "x' = -x, nine components";
+  template <class T>
+  static void rhs(double, const T* x, const T*, const double*, T* dxdt) {
+    for (int i = 0; i < 9; ++i) dxdt[i] = -x[i];
+  }
+};
+
+// What the GPU batch leaves to the CPU path (run_batch returns false): each rule names the row.
+TEST(CudaBatchHost, WhatTheGpuBatchTakes) {
+  const Case c = all_cases()[0];
+  const auto base = perturbed_rows(c, 2, 3);
+  EXPECT_EQ(batch::ineligible(*c.dynamics, base), "");
+  auto expect_refused = [&](std::vector<sens::Problem> rows, const std::string& says) {
+    const std::string why = batch::ineligible(*c.dynamics, rows);
+    EXPECT_NE(why.find(says), std::string::npos) << "'" << why << "' should say '" << says << "'";
+  };
+  auto rows = base;
+  rows[1].order = 1;
+  expect_refused(rows, "row 1 asks for order 1, row 0 for 2");
+  rows = base;
+  rows[2].times = {100.0};
+  expect_refused(rows, "row 2 asks for outputs along the way");
+  rows = base;
+  rows[1].wrt = {"mu"};
+  expect_refused(rows, "row 1 asks for parameter derivatives");
+  rows = base;
+  rows[2].record_mesh = true;
+  expect_refused(rows, "row 2 asks for the mesh");
+  rows = base;
+  rows[1].options = {{"batch_block", "64"}};
+  expect_refused(rows, "row 1 has other backend options");
+  rows = base;
+  rows[2].integrator.safety = 2.0;
+  expect_refused(rows, "row 2's integrator options are refused");
+  expect_refused({}, "no rows");
+  const sens::ModelDynamics<NineStates> nine("struct NineStates {};", "NineStates");
+  sens::Problem p;
+  p.x0.assign(9, 1.0);
+  p.tf = 1.0;
+  const std::vector<sens::Problem> wide = {p};
+  EXPECT_NE(batch::ineligible(nine, wide).find("dimension 9 is outside [1, 8]"), std::string::npos);
+  const sens::ModelDynamics<sens::models::TwoBody> no_source("", "");
+  EXPECT_NE(batch::ineligible(no_source, base).find("no device source"), std::string::npos);
+}
+
+// Without a device the batch goes to the CPU path, whose propagation says what is missing, naming
+// the row.
+TEST(CudaBatchNoDevice, TheBatchSaysThatNoDeviceIsPresent) {
+  std::string why;
+  if (sens::backends::cuda::device_available(&why)) GTEST_SKIP() << "a device is present";
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const Case c = all_cases()[0];
+  const auto rows = perturbed_rows(c, 1, 3);
+  try {
+    sens::BatchOptions one_thread;
+    one_thread.threads = 1;
+    (void)sens::propagate_batch(*c.dynamics, cuda, rows, one_thread);
+    FAIL() << "expected Error(device)";
+  } catch (const sens::Error& e) {
+    EXPECT_EQ(e.kind(), sens::ErrorKind::device);
+    EXPECT_NE(std::string(e.what()).find("batch row 0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no CUDA device"), std::string::npos) << e.what();
+  }
+}
+
+// ---- on a device ----
+
+// Max relative difference (sens_test::max_rel_diff: max |a - b| / max |b|) of every array of a
+// row against its reference, the worst over the arrays.
+double row_diff(const sens::Result& a, const sens::Result& ref) {
+  double d = max_rel_diff(a.xf, ref.xf);
+  d = nan_max(d, max_rel_diff(a.stm, ref.stm));
+  if (!ref.dxf_du.empty()) d = nan_max(d, max_rel_diff(a.dxf_du, ref.dxf_du));
+  if (!ref.stt.empty()) d = nan_max(d, max_rel_diff(a.stt, ref.stt));
+  if (!ref.d2xf_dz2.empty()) d = nan_max(d, max_rel_diff(a.d2xf_dz2, ref.d2xf_dz2));
+  return d;
+}
+
+// The models that use only + - * / sqrt: the GPU's arithmetic is the CPU's, bit for bit, except for
+// the pow of the starting-step heuristic (CUDA's and glibc's pow may differ by an ulp); the others
+// call sin, cos, exp, whose CUDA and glibc results differ by about an ulp.
+bool exact_arithmetic(const Case& c) { return c.name == "two_body" || c.name == "two_body_j2" || c.name == "cr3bp"; }
+
+// Every row of a GPU batch against its CPU reference: the same status and step counts, and the
+// arrays within `bound`; returns the worst difference.
+double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const std::vector<sens::Result>& got,
+                    double bound, const std::string& what, std::size_t stride = 1) {
+  EXPECT_EQ(got.size(), rows.size()) << what;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(rows.size(), got.size()); i += stride) {
+    const auto ref = cpu_reference(c, rows[i]);
+    const std::string row = what + " row " + std::to_string(i);
+    EXPECT_EQ(got[i].status, ref.status) << row << ": " << got[i].message << " / " << ref.message;
+    EXPECT_EQ(got[i].steps, ref.steps) << row;
+    EXPECT_EQ(got[i].rejected_steps, ref.rejected_steps) << row;
+    EXPECT_EQ(got[i].rhs_evaluations, ref.rhs_evaluations) << row;
+    EXPECT_EQ(got[i].xf.size(), ref.xf.size()) << row;
+    EXPECT_EQ(got[i].stm.size(), ref.stm.size()) << row;
+    EXPECT_EQ(got[i].stt.size(), ref.stt.size()) << row;
+    EXPECT_EQ(got[i].dxf_du.size(), ref.dxf_du.size()) << row;
+    EXPECT_EQ(got[i].d2xf_dz2.size(), ref.d2xf_dz2.size()) << row;
+    if (!ref.ok()) {
+      EXPECT_EQ(after_backend(got[i].message), after_backend(ref.message)) << row;
+      continue;
+    }
+    worst = nan_max(worst, row_diff(got[i], ref));
+  }
+  EXPECT_LE(worst, bound) << what;  // a NaN (nan_max) fails
+  return worst;
+}
+
+TEST(CudaBatch, AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
+  SENS_REQUIRE_DEVICE();
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  for (const auto& c : all_cases()) {
+    for (int order : {1, 2}) {
+      const auto rows = perturbed_rows(c, order, order == 1 ? 200 : 60);
+      const auto got = sens::propagate_batch(*c.dynamics, cuda, rows);
+      const std::string what = c.name + " order " + std::to_string(order);
+      const double worst = compare_rows(c, rows, got, exact_arithmetic(c) ? 1e-12 : 1e-9, what);
+      std::cout << "[ gpu batch ] " << what << ": " << rows.size() << " rows, max rel diff vs "
+                << (order == 1 ? "dual" : "hyperdual") << " " << worst << "\n";
+      ASSERT_FALSE(got.empty());
+      for (const auto& d : got.front().diagnostics) std::cout << "[ diag ] " << d << "\n";
+      EXPECT_NE(got.front().diagnostics.empty() ? std::string() : got.front().diagnostics.back(), std::string())
+          << "the GPU batch describes its run in the first row's diagnostics";
+    }
+  }
+}
+
+// With the first step size given (no pow in the starting-step heuristic), two_body's trajectories
+// are the CPU's bit for bit: the same operations in the same order, IEEE double, no FMA.
+TEST(CudaBatch, TwoBodyWithAGivenFirstStepIsTheCpuBitForBit) {
+  SENS_REQUIRE_DEVICE();
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const Case c = all_cases()[0];
+  for (int order : {1, 2}) {
+    auto rows = perturbed_rows(c, order, 40);
+    for (auto& p : rows) p.integrator.initial_step = 60.0;
+    const auto got = sens::propagate_batch(*c.dynamics, cuda, rows);
+    ASSERT_EQ(got.size(), rows.size());
+    int same = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const auto ref = cpu_reference(c, rows[i]);
+      same += got[i].xf == ref.xf && got[i].stm == ref.stm && got[i].stt == ref.stt;
+      expect_bitwise(got[i], ref, "order " + std::to_string(order) + " row " + std::to_string(i));
+    }
+    std::cout << "[ gpu batch ] two_body order " << order << ": " << same << " of " << rows.size()
+              << " rows bit for bit\n";
+  }
+}
+
+TEST(CudaBatch, FailingRowsKeepTheirStatusAndDoNotStopTheOthers) {
+  SENS_REQUIRE_DEVICE();
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const Case c = all_cases()[0];
+  for (int order : {1, 2}) {
+    const auto rows = rows_with_failures(c, order);
+    const auto got = sens::propagate_batch(*c.dynamics, cuda, rows);
+    compare_rows(c, rows, got, 1e-12, "failures, order " + std::to_string(order));
+    EXPECT_EQ(got[1].status, sens::IntegrationStatus::too_many_steps);
+    EXPECT_EQ(got[2].status, sens::IntegrationStatus::step_size_underflow);
+    EXPECT_EQ(got[3].status, sens::IntegrationStatus::non_finite);
+    EXPECT_TRUE(got[4].ok() && got[4].steps == 0);
+    for (std::size_t i = 0; i < got.size(); ++i)
+      if (!got[i].ok()) std::cout << "[ row " << i << " ] " << got[i].message << "\n";
+  }
+}
+
+// Many chunks (7 rows each, the last one short, two slots in turn) and a single chunk give the
+// same bits; two models, orders 1 and 2.
+TEST(CudaBatch, ABatchOfManyChunksIsTheBatchOfOne) {
+  SENS_REQUIRE_DEVICE();
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  for (const auto& c : all_cases()) {
+    if (c.name != "two_body" && c.name != "orbit_raising") continue;
+    for (int order : {1, 2}) {
+      auto rows = perturbed_rows(c, order, 52);
+      const auto one = sens::propagate_batch(*c.dynamics, cuda, rows);
+      for (auto& p : rows) p.options = {{"batch_chunk", "7"}};
+      const auto many = sens::propagate_batch(*c.dynamics, cuda, rows);
+      ASSERT_EQ(many.size(), one.size());
+      for (std::size_t i = 0; i < one.size(); ++i) {
+        const std::string what = c.name + " order " + std::to_string(order) + " row " + std::to_string(i);
+        EXPECT_EQ(many[i].xf, one[i].xf) << what;
+        EXPECT_EQ(many[i].stm, one[i].stm) << what;
+        EXPECT_EQ(many[i].stt, one[i].stt) << what;
+        EXPECT_EQ(many[i].dxf_du, one[i].dxf_du) << what;
+        EXPECT_EQ(many[i].steps, one[i].steps) << what;
+      }
+      ASSERT_FALSE(many.front().diagnostics.empty());
+      EXPECT_NE(many.front().diagnostics.back().find("in 8 chunk(s) of at most 7"), std::string::npos)
+          << many.front().diagnostics.back();
+      compare_rows(c, rows, many, exact_arithmetic(c) ? 1e-12 : 1e-9, c.name + " chunks of 7", 5);
+    }
+  }
+}
+
+// Far more trajectories than threads (one block of 32 threads per SM): each thread takes many
+// rows from the counter; every 50th row against the CPU.
+TEST(CudaBatch, ManyTrajectoriesPerThread) {
+  SENS_REQUIRE_DEVICE();
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const Case c = all_cases()[0];
+  auto rows = perturbed_rows(c, 1, 20000, 1e-12);
+  for (auto& p : rows) p.options = {{"batch_block", "32"}, {"batch_blocks_per_sm", "1"}, {"batch_chunk", "6000"}};
+  const auto got = sens::propagate_batch(*c.dynamics, cuda, rows);
+  const double worst = compare_rows(c, rows, got, 1e-12, "20000 rows", 50);
+  std::cout << "[ gpu batch ] 20000 rows, 32 threads per SM: max rel diff (every 50th row) " << worst << "\n";
+  for (const auto& d : got.front().diagnostics) std::cout << "[ diag ] " << d << "\n";
+}
+
+// batch=cpu sends the rows through the per-step propagation (the heterogeneous algorithm) on CPU
+// threads instead: no batch diagnostics, the same results to rounding.
+TEST(CudaBatch, TheCpuPathWhenAskedOrNeeded) {
+  SENS_REQUIRE_DEVICE();
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  const Case c = all_cases()[0];
+  auto rows = perturbed_rows(c, 1, 4);
+  for (auto& p : rows) p.options = {{"batch", "cpu"}};
+  sens::BatchOptions two_threads;
+  two_threads.threads = 2;
+  const auto got = sens::propagate_batch(*c.dynamics, cuda, rows, two_threads);
+  compare_rows(c, rows, got, 1e-11, "batch=cpu");
+  for (const auto& r : got)
+    for (const auto& d : r.diagnostics) EXPECT_EQ(d.find("cuda batch"), std::string::npos) << d;
 }
 
 }  // namespace
