@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Runs ON the device machine (see bench/device/NOTES.md): unpacks the carried dependencies,
-# builds for sm_90, runs the GPU tests, `sens validate` of cuda against dual / hyperdual after 100
-# revolutions of the seed orbit, and the Table 4/5 benchmark; prints a short table last.
+# builds for sm_90, runs the GPU tests (test_cuda, test_cuda_batch), `sens validate` of cuda
+# against dual / hyperdual after 100 revolutions of the seed orbit, the Table 4/5 benchmark and
+# the batch throughput benchmark (GPU batch vs the CPU batch on all cores, $OUT/batch.csv);
+# prints a short table last.
 # Logs and CSVs go to $OUT (at most 8 files come back; the SENS_NATIVE tree's, the plots and the
 # build logs in $OUT/native.tar.gz).
 #   carry [".device"]; command: bash bench/device/run.sh
@@ -36,11 +38,14 @@ if [ "$native" = 1 ]; then
   cmake -S /tmp/src -B /tmp/bn -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 -DSENS_NATIVE=ON >>"$nlog" 2>&1 || native=0
 fi
 say "build"
-targets="test_parallel test_cuda sens_table45 sens_stepwise_bench sens_cli sens_backend_cuda sens_backend_parallel sens_backend_dual sens_backend_hyperdual sens_backend_variational"
+targets="test_parallel test_cuda test_cuda_batch sens_table45 sens_stepwise_bench sens_cli sens_backend_cuda sens_backend_parallel sens_backend_dual sens_backend_hyperdual sens_backend_variational"
 # (The list is read whole first: `ninja ... | grep -q` fails under pipefail when grep exits early,
 # which left two_body_j2 out of run 5.)
 all_targets=$(ninja -C /tmp/b -t targets all 2>/dev/null)
 for m in two_body two_body_j2 cr3bp; do grep -q "^sens_model_$m:" <<<"$all_targets" && targets="$targets sens_model_$m"; done
+# The batch throughput benchmark (bench/batch_bench.cpp), where the tree has it.
+have_batch_bench=0
+grep -q "^sens_batch_bench:" <<<"$all_targets" && { targets="$targets sens_batch_bench"; have_batch_bench=1; }
 ninja -C /tmp/b -j16 -k 0 $targets >>"$log" 2>&1 || { echo "BUILD FAILED (going on with what was built):"; grep -a -E "error|FAILED" -A3 "$log" | head -60; }
 say "built in $(( $(date +%s) - t0 )) s"
 if [ "$native" = 1 ]; then
@@ -57,6 +62,9 @@ mods="two_body:1 two_body:2 two_body_j2:1 two_body_j2:2 cr3bp:1 cr3bp:2 orbit_ra
 for mo in $mods; do
   SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda --gtest_filter=CudaNvrtc.PopulateCacheWhenAsked >>"$log" 2>&1 &
   pids="$pids $!"
+  # The GPU batch kernel of the same model and order (kernels/batch.cuh), a module of its own.
+  SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda_batch --gtest_filter=CudaBatchNvrtc.PopulateCacheWhenAsked >>"$log" 2>&1 &
+  pids="$pids $!"
 done
 for p in $pids; do wait $p; done
 say "compiled after $(( $(date +%s) - t0 )) s; cache: $(ls $SENS_CACHE_DIR/cuda | wc -l) modules"
@@ -65,6 +73,11 @@ say "tests"
 (cd /tmp/b && timeout ${TEST_TIMEOUT:-150} ./bin/test_cuda --gtest_filter=-CudaNvrtc.CompilesTheKernelsOfEveryModel*; r1=$?; ./bin/test_parallel; exit $(( r1 | $? ))) > "$OUT/tests.log" 2>&1; trc=$?
 grep -E "^\[ +(OK|FAILED|SKIPPED|PASSED) +\]|\[ (100 revs|cpu/gpu|diag) \]|Failure|Expected|Which is" "$OUT/tests.log" | head -80
 say "tests rc=$trc after $(( $(date +%s) - t0 )) s"
+say "GPU batch tests (test_cuda_batch, appended to tests.log)"
+(cd /tmp/b && timeout ${BATCH_TEST_TIMEOUT:-300} ./bin/test_cuda_batch --gtest_filter='-CudaBatchNvrtc.CompilesTheBatchKernel*') > "$OUT/batch_tests.tmp" 2>&1; btrc=$?
+grep -E "^\[ +(OK|FAILED|SKIPPED|PASSED) +\]|\[ (gpu batch|diag|row [0-9]+) \]|Failure|Expected|Which is" "$OUT/batch_tests.tmp" | head -80
+{ echo; echo "===== test_cuda_batch (rc=$btrc) ====="; cat "$OUT/batch_tests.tmp"; } >> "$OUT/tests.log"; rm -f "$OUT/batch_tests.tmp"
+say "batch tests rc=$btrc after $(( $(date +%s) - t0 )) s"
 if [ "$native" = 1 ]; then
   # The native tree: all of test_parallel, and the GPU test that compares cuda with parallel bit for bit.
   (cd /tmp/bn && ./bin/test_parallel; r1=$?; timeout 120 ./bin/test_cuda --gtest_filter='Cuda.HundredRevolutions*:Cuda.PerStepMaps*'; exit $(( r1 | $? ))) > "$OUT/native/tests.log" 2>&1; ntrc=$?
@@ -94,6 +107,29 @@ if [ "$native" = 1 ]; then
   say "benchmark, native tree, after $(( $(date +%s) - t0 )) s"
   timeout ${BENCH_TIMEOUT:-240} /tmp/bn/bin/sens_table45 --csv "$OUT/native/table45.csv" ${SENS_BENCH_ARGS:-} > "$OUT/native/bench.log" 2>&1
 fi
+# The batch throughput (issue 12): 10^3..10^6 trajectories of one revolution of the seed orbit at
+# rtol = atol = 1e-14, orders 1 and 2, the GPU batch (cuda through propagate_batch) against the
+# CPU batch on all cores ($(nproc) threads), CSV in $OUT/batch.csv, the log in the archive. The
+# arguments are bench/batch_bench.cpp's (BATCH_BENCH_ARGS replaces them); where that benchmark is
+# not in the tree, test_cuda_batch's CudaBatch.ThroughputWhenAsked measures the same table with
+# the CPU side up to 10^5 rows.
+say "batch throughput after $(( $(date +%s) - t0 )) s"
+batch_log=$OUT/native/batch_bench.log
+if [ "$have_batch_bench" = 1 ] && [ -x /tmp/b/bin/sens_batch_bench ]; then
+  /tmp/b/bin/sens_batch_bench --help > "$batch_log" 2>&1
+  timeout ${BATCH_BENCH_TIMEOUT:-420} /tmp/b/bin/sens_batch_bench \
+    ${BATCH_BENCH_ARGS:---sizes 1000,10000,100000,1000000 --orders 1,2 --backends cuda,cpu --threads $(nproc) --revolutions 1 --rtol 1e-14 --atol 1e-14 --csv $OUT/batch.csv} \
+    2>&1 | tee -a "$batch_log"
+  brc=${PIPESTATUS[0]}
+fi
+if [ ! -s "$OUT/batch.csv" ]; then
+  echo "no batch.csv from sens_batch_bench (absent, or other arguments): CudaBatch.ThroughputWhenAsked instead" | tee -a "$batch_log"
+  SENS_BATCH_THROUGHPUT_CSV=$OUT/batch.csv SENS_BATCH_THROUGHPUT_THREADS=$(nproc) timeout ${BATCH_BENCH_TIMEOUT:-420} \
+    /tmp/b/bin/test_cuda_batch --gtest_filter=CudaBatch.ThroughputWhenAsked 2>&1 | tee -a "$batch_log"
+  brc=${PIPESTATUS[0]}
+fi
+say "batch throughput rc=$brc (124: the timeout) after $(( $(date +%s) - t0 )) s"
+[ -f "$OUT/batch.csv" ] && cat "$OUT/batch.csv"
 python3 "$root/bench/device/plot.py" "$OUT/table45.csv" "$OUT/native" >>"$log" 2>&1 || echo "(plots failed, see log)"
 # At most 8 files come back: the native tree's results, the plots and its logs go in one archive.
 (cd "$OUT" && tar czf native.tar.gz native && rm -rf native)

@@ -10,6 +10,6 @@ if(SENS_HAVE_CUDA)
   # The GPU batch (issue 12): NVRTC compiles of the batch kernel, its worker run on the CPU, the
   # host logic, and on a device the batch against dual / hyperdual row by row.
   sens_add_test(test_cuda_batch SOURCES test_cuda_batch.cpp
-                LIBRARIES sens_backend_impl_cuda sens_backend_impl_dual sens_backend_impl_hyperdual)
+                LIBRARIES sens_backend_impl_cuda sens_backend_impl_dual sens_backend_impl_hyperdual fmt::fmt)
   target_include_directories(test_cuda_batch PRIVATE ${PROJECT_SOURCE_DIR}/backends/cuda/kernels)
 endif()

@@ -8,11 +8,14 @@
 // On a device: the GPU batch against `dual` / `hyperdual` row by row (max relative difference
 // printed, bound asserted, same step counts) at orders 1 and 2 on every model, failing rows, a
 // batch of many chunks, and a batch of many trajectories per thread.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -512,3 +515,85 @@ TEST(CudaBatch, TheCpuPathWhenAskedOrNeeded) {
 }
 
 }  // namespace
+
+// The batch throughput table (bench/device/run.sh runs it where bench/batch_bench.cpp is not in the
+// tree): one revolution of the seed orbit at rtol = atol = 1e-14, orders 1 and 2, the GPU batch
+// against the CPU batch (`dual` / `hyperdual` over SENS_BATCH_THROUGHPUT_THREADS threads, default
+// all) for the sizes of SENS_BATCH_THROUGHPUT_SIZES (default 10^3..10^6; the CPU up to
+// SENS_BATCH_THROUGHPUT_CPU_MAX rows, default 10^5), as CSV to SENS_BATCH_THROUGHPUT_CSV.
+TEST(CudaBatch, ThroughputWhenAsked) {
+  const char* csv = std::getenv("SENS_BATCH_THROUGHPUT_CSV");
+  if (csv == nullptr) GTEST_SKIP() << "set SENS_BATCH_THROUGHPUT_CSV=<file> to measure the batch throughput";
+  SENS_REQUIRE_DEVICE();
+  auto env_long = [](const char* name, long fallback) {
+    const char* v = std::getenv(name);
+    return v != nullptr ? std::atol(v) : fallback;
+  };
+  const int threads = static_cast<int>(env_long("SENS_BATCH_THROUGHPUT_THREADS", 0));
+  const long cpu_max = env_long("SENS_BATCH_THROUGHPUT_CPU_MAX", 100000);
+  std::vector<long> sizes;
+  {
+    const char* s = std::getenv("SENS_BATCH_THROUGHPUT_SIZES");
+    std::istringstream in(s != nullptr ? s : "1000,10000,100000,1000000");
+    std::string item;
+    while (std::getline(in, item, ',')) sizes.push_back(std::atol(item.c_str()));
+  }
+  const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
+  Case c = all_cases()[0];
+  c.tof = seed_period();
+  std::ofstream out(csv);
+  out << "order,rows,backend,threads,seconds,trajectories_per_second,steps_per_row,ns_per_step_per_trajectory,"
+         "max_rel_diff_vs_cpu\n";
+  for (int order : {1, 2}) {
+    (void)sens::propagate_batch(*c.dynamics, cuda, perturbed_rows(c, order, 256, 1e-14));  // module, buffers
+    for (long size : sizes) {
+      auto rows = perturbed_rows(c, order, static_cast<int>(size), 1e-14);
+      for (auto& p : rows) p.tf = c.tof;  // one revolution for every row
+      auto timed = [&](const sens::SensitivityBackend& b, int nthreads) {
+        sens::BatchOptions o;
+        o.threads = nthreads;
+        const auto t0 = std::chrono::steady_clock::now();
+        auto r = sens::propagate_batch(*c.dynamics, b, rows, o);
+        return std::make_pair(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                              std::move(r));
+      };
+      (void)timed(cuda, 0);  // grows the pinned and device buffers to this size first
+      auto [gpu_s, gpu] = timed(cuda, 0);
+      double steps = 0.0;
+      for (const auto& r : gpu) steps += static_cast<double>(r.steps);
+      steps /= static_cast<double>(gpu.size());
+      double diff = std::numeric_limits<double>::quiet_NaN();
+      std::string cpu_line;
+      if (size <= cpu_max) {
+        auto [cpu_s, cpu] = timed(forward_mode_backend(order), threads);
+        diff = 0.0;
+        for (std::size_t i = 0; i < cpu.size(); i += std::max<std::size_t>(1, cpu.size() / 1000))
+          diff = nan_max(diff, row_diff(gpu[i], cpu[i]));
+        const int used = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        cpu_line =
+            fmt::format("{},{},{},{},{:.6f},{:.1f},{:.2f},{:.3f},\n", order, size, order == 1 ? "dual" : "hyperdual",
+                        used, cpu_s, size / cpu_s, steps, 1e9 * cpu_s / (size * steps));
+      }
+      out << fmt::format("{},{},cuda,gpu,{:.6f},{:.1f},{:.2f},{:.3f},{:.3g}\n", order, size, gpu_s, size / gpu_s, steps,
+                         1e9 * gpu_s / (size * steps), diff)
+          << cpu_line;
+      out.flush();
+      std::cout << "[ throughput ] order " << order << " rows " << size << ": GPU " << size / gpu_s << " /s"
+                << (cpu_line.empty() ? std::string() : ", CPU line " + cpu_line) << " max rel diff " << diff << "\n";
+      for (const auto& d : gpu.front().diagnostics) std::cout << "[ diag ] " << d << "\n";
+      if (size != 100000) continue;
+      // The launch shape at 10^5 rows: fewer resident threads keep more of the stages in L2.
+      for (const char* block : {"32", "64", "128", "256"})
+        for (const char* per_sm : {"1", "2", "4", "0"}) {
+          for (auto& p : rows) p.options = {{"batch_block", block}, {"batch_blocks_per_sm", per_sm}};
+          const auto [s, r] = timed(cuda, 0);
+          out << fmt::format("{},{},cuda[batch_block={} batch_blocks_per_sm={}],gpu,{:.6f},{:.1f},{:.2f},{:.3f},\n",
+                             order, size, block, per_sm, s, size / s, steps, 1e9 * s / (size * steps));
+          out.flush();
+          std::cout << "[ shape ] order " << order << " block " << block << " per SM " << per_sm << ": " << size / s
+                    << " /s; " << r.front().diagnostics.back() << "\n";
+        }
+      for (auto& p : rows) p.options = {};
+    }
+  }
+}
