@@ -42,6 +42,11 @@ namespace cuda_kernels {
 // Doubles per scalar of the batch at extended width w: Dual<w> (order 1) or HyperDual<w> (order 2).
 SENS_HD constexpr int batch_parts(int w, int order) { return order == 1 ? 1 + w : 1 + w + w * (w + 1) / 2; }
 
+// The kernel reads the host's IntegratorOptions and writes IntegrationStats as they are: NVRTC and
+// the host compiler must lay them out alike (LP64 both: long is 8 bytes).
+static_assert(sizeof(IntegratorOptions) == 9 * 8, "IntegratorOptions: 8 doubles and a long");
+static_assert(sizeof(IntegrationStats) == 6 * 8, "IntegrationStats: a status, 3 longs and 2 doubles");
+
 // Passed by value to sens_batch: one chunk of rows (indices local to the chunk).
 struct BatchArgs {
   long long count;                   // rows in the chunk

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <mutex>
 #include <sens/backends/cuda_batch.hpp>
+#include <sens/error.hpp>
 #include <thread>
 
 #include "batch_kernel.hpp"
@@ -65,6 +66,17 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
     (void)cudaGetLastError();
     notes += "; L1 carve-out not set";
   }
+  cudaFuncAttributes attr{};
+  const bool have_attr = cudaFuncGetAttributes(&attr, kernel) == cudaSuccess;
+  if (!have_attr) (void)cudaGetLastError();
+  if (have_attr && cfg.block > attr.maxThreadsPerBlock)
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("backend 'cuda': option batch_block = {} is more than the batch kernel of model '{}' can "
+                            "launch ({} threads a block with its {} registers a thread)",
+                            cfg.block, d.name(), attr.maxThreadsPerBlock, attr.numRegs));
+  if (have_attr)
+    notes +=
+        fmt::format("; kernel: {} registers, {} bytes of local memory a thread", attr.numRegs, attr.localSizeBytes);
   int per_sm = cfg.blocks_per_sm;
   if (per_sm <= 0) {
     if (cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, kernel, cfg.block, 0) != cudaSuccess) {
