@@ -371,8 +371,11 @@ bool exact_arithmetic(const Case& c) { return c.name == "two_body" || c.name == 
 
 // Every row of a GPU batch against its CPU reference: the same status and step counts, and the
 // arrays within `bound`; returns the worst difference.
+// (A failed row: the same status, the same words up to " at t = " and t_end to rounding: where
+// the first step size comes from pow, t may differ in its last bits.) `evaluations`: compare the
+// rhs evaluation counts too (not for the per-step algorithm, which counts its re-takes).
 double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const std::vector<sens::Result>& got,
-                    double bound, const std::string& what, std::size_t stride = 1) {
+                    double bound, const std::string& what, std::size_t stride = 1, bool evaluations = true) {
   EXPECT_EQ(got.size(), rows.size()) << what;
   double worst = 0.0;
   for (std::size_t i = 0; i < std::min(rows.size(), got.size()); i += stride) {
@@ -381,14 +384,16 @@ double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const
     EXPECT_EQ(got[i].status, ref.status) << row << ": " << got[i].message << " / " << ref.message;
     EXPECT_EQ(got[i].steps, ref.steps) << row;
     EXPECT_EQ(got[i].rejected_steps, ref.rejected_steps) << row;
-    EXPECT_EQ(got[i].rhs_evaluations, ref.rhs_evaluations) << row;
+    if (evaluations) EXPECT_EQ(got[i].rhs_evaluations, ref.rhs_evaluations) << row;
     EXPECT_EQ(got[i].xf.size(), ref.xf.size()) << row;
     EXPECT_EQ(got[i].stm.size(), ref.stm.size()) << row;
     EXPECT_EQ(got[i].stt.size(), ref.stt.size()) << row;
     EXPECT_EQ(got[i].dxf_du.size(), ref.dxf_du.size()) << row;
     EXPECT_EQ(got[i].d2xf_dz2.size(), ref.d2xf_dz2.size()) << row;
     if (!ref.ok()) {
-      EXPECT_EQ(after_backend(got[i].message), after_backend(ref.message)) << row;
+      const std::string a = after_backend(got[i].message), b = after_backend(ref.message);
+      EXPECT_EQ(a.substr(0, a.find(" at t = ")), b.substr(0, b.find(" at t = "))) << row;
+      EXPECT_LE(std::abs(got[i].t_end - ref.t_end), 1e-12 * std::max(1.0, std::abs(ref.t_end))) << row;
       continue;
     }
     worst = nan_max(worst, row_diff(got[i], ref));
@@ -509,7 +514,7 @@ TEST(CudaBatch, TheCpuPathWhenAskedOrNeeded) {
   sens::BatchOptions two_threads;
   two_threads.threads = 2;
   const auto got = sens::propagate_batch(*c.dynamics, cuda, rows, two_threads);
-  compare_rows(c, rows, got, 1e-11, "batch=cpu");
+  compare_rows(c, rows, got, 1e-11, "batch=cpu", 1, false);
   for (const auto& r : got)
     for (const auto& d : r.diagnostics) EXPECT_EQ(d.find("cuda batch"), std::string::npos) << d;
 }
