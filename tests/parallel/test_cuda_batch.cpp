@@ -384,7 +384,9 @@ double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const
     EXPECT_EQ(got[i].status, ref.status) << row << ": " << got[i].message << " / " << ref.message;
     EXPECT_EQ(got[i].steps, ref.steps) << row;
     EXPECT_EQ(got[i].rejected_steps, ref.rejected_steps) << row;
-    if (evaluations) EXPECT_EQ(got[i].rhs_evaluations, ref.rhs_evaluations) << row;
+    if (evaluations) {
+      EXPECT_EQ(got[i].rhs_evaluations, ref.rhs_evaluations) << row;
+    }
     EXPECT_EQ(got[i].xf.size(), ref.xf.size()) << row;
     EXPECT_EQ(got[i].stm.size(), ref.stm.size()) << row;
     EXPECT_EQ(got[i].stt.size(), ref.stt.size()) << row;
