@@ -115,6 +115,7 @@ fi
 # the CPU side up to 10^5 rows.
 say "batch throughput after $(( $(date +%s) - t0 )) s"
 batch_log=$OUT/native/batch_bench.log
+brc=0
 if [ "$have_batch_bench" = 1 ] && [ -x /tmp/b/bin/sens_batch_bench ]; then
   /tmp/b/bin/sens_batch_bench --help > "$batch_log" 2>&1
   timeout ${BATCH_BENCH_TIMEOUT:-420} /tmp/b/bin/sens_batch_bench \
@@ -122,7 +123,7 @@ if [ "$have_batch_bench" = 1 ] && [ -x /tmp/b/bin/sens_batch_bench ]; then
     2>&1 | tee -a "$batch_log"
   brc=${PIPESTATUS[0]}
 fi
-if [ ! -s "$OUT/batch.csv" ]; then
+if [ ! -s "$OUT/batch.csv" ] && [ "$brc" != 124 ]; then  # (not again after a timeout)
   echo "no batch.csv from sens_batch_bench (absent, or other arguments): CudaBatch.ThroughputWhenAsked instead" | tee -a "$batch_log"
   SENS_BATCH_THROUGHPUT_CSV=$OUT/batch.csv SENS_BATCH_THROUGHPUT_THREADS=$(nproc) timeout ${BATCH_BENCH_TIMEOUT:-420} \
     /tmp/b/bin/test_cuda_batch --gtest_filter=CudaBatch.ThroughputWhenAsked 2>&1 | tee -a "$batch_log"
