@@ -284,6 +284,24 @@ TEST(CudaBatchHost, ChunkSizes) {
   EXPECT_EQ(batch::chunk_rows(5, 0, 1760, 1 << 20, 0), 5);
 }
 
+TEST(CudaBatchHost, ChunksCoverTheBatchInOrder) {
+  for (const long long total : {1LL, 7LL, 52LL, 1000LL}) {
+    for (const long long per : {1LL, 7LL, 64LL, 5000LL}) {
+      const auto plan = batch::chunks(total, per);
+      ASSERT_EQ(static_cast<long long>(plan.size()), (total + per - 1) / per) << total << " / " << per;
+      long long next = 0;
+      for (const auto& c : plan) {
+        EXPECT_EQ(c.first, next);
+        EXPECT_GE(c.count, 1);
+        EXPECT_LE(c.count, per);
+        next += c.count;
+      }
+      EXPECT_EQ(next, total);
+    }
+  }
+  EXPECT_TRUE(batch::chunks(0, 7).empty());
+}
+
 struct NineStates : sens_test::GenericModel<9> {
   static constexpr const char* name = "nine_states";
   static constexpr const char* description = "x' = -x, nine components";

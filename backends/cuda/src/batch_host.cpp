@@ -63,6 +63,14 @@ long long chunk_rows(long long total, long long resident_threads, std::size_t by
   return std::max(1LL, std::min(rows, std::max(1LL, total)));
 }
 
+std::vector<Chunk> chunks(long long total, long long per_chunk) {
+  std::vector<Chunk> out;
+  per_chunk = std::max(1LL, per_chunk);
+  for (long long first = 0; first < total; first += per_chunk)
+    out.push_back({first, std::min(per_chunk, total - first)});
+  return out;
+}
+
 void pack_rows(const Dynamics& d, std::span<const Problem> rows, std::size_t first, std::size_t count, double* out_rows,
                IntegratorOptions* out_options) {
   const int rd = row_doubles(d);

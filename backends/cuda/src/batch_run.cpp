@@ -94,7 +94,8 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
   check(cudaMemGetInfo(&free_b, &total_b), "cudaMemGetInfo");
   const std::size_t budget = std::min<std::size_t>(free_b / 8, std::size_t{256} << 20);
   const long long per_chunk = batch::chunk_rows(total, resident, batch::bytes_per_row(d, order), budget, cfg.chunk);
-  const long long chunks = (total + per_chunk - 1) / per_chunk;
+  const std::vector<batch::Chunk> plan = batch::chunks(total, per_chunk);
+  const auto chunks = static_cast<long long>(plan.size());
   const int nslots = chunks > 1 ? 2 : 1;
   const auto cap = static_cast<std::size_t>(per_chunk);
   for (int k = 0; k < nslots; ++k) {
@@ -136,7 +137,7 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
     for (long long c = 0; c < chunks; ++c) {
       BatchSlot& s = ds.batch_slot(static_cast<int>(c % nslots));
       collect(s);  // the chunk that used this slot before (the other one keeps the device busy)
-      const long long first = c * per_chunk, count = std::min(per_chunk, total - first);
+      const long long first = plan[static_cast<std::size_t>(c)].first, count = plan[static_cast<std::size_t>(c)].count;
       const auto h0 = std::chrono::steady_clock::now();
       batch::pack_rows(d, rows, static_cast<std::size_t>(first), static_cast<std::size_t>(count), s.h_rows.get(),
                        reinterpret_cast<IntegratorOptions*>(s.h_options.get()));

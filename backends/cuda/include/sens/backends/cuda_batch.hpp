@@ -10,6 +10,7 @@
 #include <sens/problem.hpp>
 #include <span>
 #include <string>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 namespace backends::cuda::batch {
@@ -33,6 +34,14 @@ namespace backends::cuda::batch {
 // `total`.
 [[nodiscard]] long long chunk_rows(long long total, long long resident_threads, std::size_t bytes_per_row,
                                    std::size_t budget, long long asked);
+
+// The chunks of a batch of `total` rows, `per_chunk` rows each (the last one shorter): (first,
+// count) in row order. Chunk c runs on slot c % slots; its results are collected before chunk
+// c + slots reuses the slot, and the last `slots` chunks after the loop.
+struct Chunk {
+  long long first = 0, count = 0;
+};
+[[nodiscard]] std::vector<Chunk> chunks(long long total, long long per_chunk);
 
 // Rows [first, first + count) of `rows` into the kernel's input: row_doubles(d) doubles per row in
 // `out_rows`, and one IntegratorOptions each in `out_options`.
