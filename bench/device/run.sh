@@ -117,9 +117,8 @@ say "batch throughput after $(( $(date +%s) - t0 )) s"
 batch_log=$OUT/native/batch_bench.log
 brc=0
 if [ "$have_batch_bench" = 1 ] && [ -x /tmp/b/bin/sens_batch_bench ]; then
-  /tmp/b/bin/sens_batch_bench --help > "$batch_log" 2>&1
-  timeout ${BATCH_BENCH_TIMEOUT:-420} /tmp/b/bin/sens_batch_bench \
-    ${BATCH_BENCH_ARGS:---sizes 1000,10000,100000,1000000 --orders 1,2 --backends cuda,cpu --threads $(nproc) --revolutions 1 --rtol 1e-14 --atol 1e-14 --csv $OUT/batch.csv} \
+    timeout ${BATCH_BENCH_TIMEOUT:-420} /tmp/b/bin/sens_batch_bench \
+    ${BATCH_BENCH_ARGS:---sizes=1000,10000,100000 --orders=1,2 --threads=$(nproc) --revolutions=1 --repeat=1 --csv=$OUT/batch.csv} \
     2>&1 | tee -a "$batch_log"
   brc=${PIPESTATUS[0]}
 fi
