@@ -30,6 +30,13 @@ endif()
 add_executable(sens_stepwise_bench stepwise_bench.cpp)
 target_link_libraries(sens_stepwise_bench PRIVATE sens_core sens_models sens_stepwise sens_flags sens_backend_impl_variational)
 
+# STM error against the exact Kepler STM versus CPU time, with Boost.Odeint on the same axes
+# (issue 14, item 5; bench/run_work_precision.sh makes the CSV and the plot).
+add_executable(sens_work_precision work_precision.cpp)
+target_link_libraries(sens_work_precision PRIVATE
+  sens_core sens_models sens_flags Boost::headers sens_backend_impl_variational sens_backend_impl_dual)
+target_include_directories(sens_work_precision PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(sens_propagation_bench propagation_bench.cpp)

@@ -10,8 +10,12 @@
 //   chunked C      chunks of C steps folded, then the chunk maps folded (reduce=chunked, chunk=C)
 //   tree           the binary-counter tree of all per-step maps (reduce=tree)
 //   dual+kahan, fold+kahan   the same two with compensated (Kahan) summation of each step's update
-//                  Phi + increment: candidates, not what the backends do.
-// Usage: sens_fold_accuracy [REVOLUTIONS=100]
+//                  Phi + increment (dual+kahan is what `dual` does since issue 14)
+//   chunked C+comp chunked C with the running product of the chunk maps compensated
+//                  (Kahan summation of each fold's increment): a candidate, not done
+// The mesh is that of the (compensated) state integration, the default.
+// Usage: sens_fold_accuracy [REVOLUTIONS=100] [plain]   (plain: the state integration without
+// compensated summation, IntegratorOptions::compensated = false)
 #include <quadmath.h>
 
 #include <algorithm>
@@ -23,6 +27,7 @@
 #include <sens/elements.hpp>
 #include <sens/integrator/rk87.hpp>
 #include <sens/models/two_body.hpp>
+#include <string>
 #include <vector>
 
 namespace {
@@ -91,6 +96,18 @@ void kahan_add(double& sum, double& comp, double v) {
   sum = t;
 }
 
+// acc <- later o acc for D (order 1), the running entry and each increment Db + Db Da added with
+// compensation (comp: the rounding error of the previous additions).
+void compose_compensated(const double* db, double* acc, double* comp) {
+  double inc[36];
+  for (int e = 0; e < 36; ++e) {
+    double s = 0;
+    for (int l = 0; l < 6; ++l) s += db[(e / 6) * 6 + l] * acc[l * 6 + e % 6];
+    inc[e] = db[e] + s;
+  }
+  for (int e = 0; e < 36; ++e) kahan_add(acc[e], comp[e], inc[e]);
+}
+
 std::vector<double> plus_identity(std::vector<double> d) {
   for (int i = 0; i < 6; ++i) d[i * 6 + i] += 1.0;
   return d;
@@ -100,6 +117,7 @@ std::vector<double> plus_identity(std::vector<double> d) {
 
 int main(int argc, char** argv) {
   const double revs = argc > 1 ? std::atof(argv[1]) : 100.0;
+  const bool plain = argc > 2 && std::string(argv[2]) == "plain";  // the mesh of the plain update
   if (!(revs > 0)) {
     std::fprintf(stderr, "sens_fold_accuracy: REVOLUTIONS must be a positive number, got '%s'\n", argv[1]);
     return 1;
@@ -113,6 +131,7 @@ int main(int argc, char** argv) {
   sens::Rk87Workspace<double> ws(6);
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-14;
+  opt.compensated = !plain;
   auto obs = [&](double t, double h, const double* x, const double*) {
     ts.push_back(t);
     hs.push_back(h);
@@ -177,6 +196,14 @@ int main(int argc, char** argv) {
     }
     return plus_identity(acc);
   };
+  auto chunked_comp = [&](long chunk) {  // the chunk maps' running product compensated
+    std::vector<double> acc(36, 0.0), comp(36, 0.0), part(36), scratch(36);
+    for (long first = 0; first < steps; first += chunk) {
+      sens::fold_range(6, 1, &maps[36 * first], std::min(chunk, steps - first), part.data(), scratch.data());
+      compose_compensated(part.data(), acc.data(), comp.data());
+    }
+    return plus_identity(acc);
+  };
   auto fold_kahan = [&] {
     std::vector<double> d(36, 0.0), comp(36, 0.0), inc(36);
     for (long j = 0; j < steps; ++j) {
@@ -200,5 +227,20 @@ int main(int argc, char** argv) {
   std::printf("  %-14s %.3e\n", "tree", error(plus_identity(sens::stepwise::tree_reduce(6, 1, maps.data(), steps))));
   std::printf("  %-14s %.3e\n", "dual+kahan", error(dual(true)));
   std::printf("  %-14s %.3e\n", "fold+kahan", error(fold_kahan()));
+  for (long c : {1L, 8L, 16L, 32L}) std::printf("  chunked %-3ld+comp %.3e\n", c, error(chunked_comp(c)));
+  auto diff = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double scale = 0, worst = 0;
+    for (int i = 0; i < 36; ++i) {
+      scale = std::max(scale, std::fabs(b[i]));
+      worst = std::max(worst, std::fabs(a[i] - b[i]));
+    }
+    return worst / scale;
+  };
+  const auto dk = dual(true);
+  std::printf("differences from dual+kahan (what `sens validate` reports):\n");
+  std::printf("  %-14s %.3e\n", "dual", diff(dual(false), dk));
+  std::printf("  %-14s %.3e\n", "chunked 16", diff(chunked(16), dk));
+  std::printf("  %-14s %.3e\n", "fold+kahan", diff(fold_kahan(), dk));
+  for (long c : {1L, 8L, 16L, 32L}) std::printf("  chunked %-3ld+comp %.3e\n", c, diff(chunked_comp(c), dk));
   return 0;
 }

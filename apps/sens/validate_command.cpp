@@ -23,6 +23,7 @@ namespace sens::cli {
 struct ValidateCommand {
   CLI::App* cmd = nullptr;
   std::string model, backends, json, tolerance = "1e-12";
+  bool no_rounding_bound = false;
   ProblemArgs args;
   std::vector<ForeignOption> foreign;
 };
@@ -35,7 +36,11 @@ std::shared_ptr<ValidateCommand> add_validate_command(CLI::App& app) {
       ->add_option("--backends", c->backends,
                    "comma-separated backends, or all; the reference is the first that computes the highest order")
       ->required();
-  c->cmd->add_option("--tolerance", c->tolerance, "largest accepted max relative difference (default 1e-12)");
+  c->cmd->add_option("--tolerance", c->tolerance,
+                     "largest accepted max relative difference (default 1e-12), or the run's rounding bound "
+                     "(16 eps per step) where that is larger");
+  c->cmd->add_flag("--no-rounding-bound", c->no_rounding_bound,
+                   "check exact backends against --tolerance alone, not against the run's rounding bound");
   c->cmd->add_option("--json", c->json, "write the comparison as JSON to PATH, or - for standard output");
   add_problem_options(*c->cmd, c->args, false);
   add_foreign_option(*c->cmd, c->foreign, "--backend", "propagate", "validate takes --backends B1,B2,...");
@@ -101,9 +106,13 @@ std::string status_text(const BackendValidation& row) {
 
 std::string table(const ValidationReport& r, bool controls) {
   const std::string reference = r.reference ? r.backends[*r.reference].backend : std::string("none");
+  const std::string bound =
+      r.rounding_bound > 0.0 && r.reference
+          ? fmt::format(", rounding bound {:.2g} (16 eps x {} steps)", r.rounding_bound, r.backends[*r.reference].steps)
+          : "";
   std::string t = fmt::format(
-      "model {}  order {}  reference {}  tolerance {:g} (exact backends; approximations are shown, not checked)\n",
-      r.model, r.order, reference, r.tolerance);
+      "model {}  order {}  reference {}  tolerance {:g}{} (exact backends; approximations are shown, not checked)\n",
+      r.model, r.order, reference, r.tolerance, bound);
   const std::string du_head = controls ? fmt::format(" {:>12}", "dxf_du") : "";
   t += fmt::format("{:<20} {:>5} {:>10} {:>7} {:>12} {:>12} {:>12}{}  {:<19} {}\n", "backend", "order", "seconds",
                    "steps", "xf", "stm", "stt", du_head, "compared", "status");
@@ -118,8 +127,9 @@ std::string table(const ValidationReport& r, bool controls) {
     mismatch = mismatch || row.status == ValidationStatus::mismatch;
     not_run = not_run || (!row.pass && row.status != ValidationStatus::mismatch);
   }
-  if (r.pass) return t + "all exact backends agree within the tolerance\n";
-  if (mismatch) t += "some exact backends differ by more than the tolerance\n";
+  const char* limit = r.limit > r.tolerance ? "the rounding bound" : "the tolerance";
+  if (r.pass) return t + fmt::format("all exact backends agree within {}\n", limit);
+  if (mismatch) t += fmt::format("some exact backends differ by more than {}\n", limit);
   if (!r.reference) {
     t += "no backend ran; nothing was compared\n";
   } else if (not_run) {
@@ -156,6 +166,8 @@ json report_json(const ValidationReport& r) {
           {"order", r.order},
           {"reference", r.reference ? json(r.backends[*r.reference].backend) : json(nullptr)},
           {"tolerance", r.tolerance},
+          {"rounding_bound", r.rounding_bound},
+          {"limit", r.limit},
           {"backends", rows},
           {"pass", r.pass}};
 }
@@ -169,6 +181,7 @@ int run_validate_command(const Registry& reg, const ValidateCommand& cmd) {
   if (!(options.tolerance > 0))
     throw Error(ErrorKind::invalid_input, fmt::format("--tolerance must be positive, but {} was given", cmd.tolerance));
   options.skip_unavailable = cmd.backends == "all";
+  options.rounding_bound = !cmd.no_rounding_bound;
   const auto model_path = reg.resolve(PluginKind::model, cmd.model);
   std::vector<Candidate> wanted = candidates(reg, cmd.backends);
   std::vector<std::filesystem::path> inputs = {model_path};

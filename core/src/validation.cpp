@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <map>
 #include <new>
 #include <sens/compare.hpp>
@@ -116,6 +117,11 @@ ValidationReport validate_backends(const Dynamics& d,
     throw Error(ErrorKind::invalid_input,
                 fmt::format("validation compares orders 1 or 2, but order {} was asked for", problem.order));
   }
+  if (!(options.rounding_per_step >= 0.0) || !std::isfinite(options.rounding_per_step)) {
+    throw Error(
+        ErrorKind::invalid_input,
+        fmt::format("the rounding per step must be a finite number >= 0, but {} was given", options.rounding_per_step));
+  }
   if (!(options.tolerance > 0.0) || !std::isfinite(options.tolerance)) {
     throw Error(ErrorKind::invalid_input,
                 fmt::format("the tolerance must be a positive finite number, but {} was given", options.tolerance));
@@ -178,10 +184,16 @@ ValidationReport validate_backends(const Dynamics& d,
 
   const bool controls = d.control_dim() > 0;
   report.pass = report.reference.has_value();
+  report.limit = options.tolerance;
+  if (options.rounding_bound && report.reference) {
+    report.rounding_bound = options.rounding_per_step * std::numeric_limits<double>::epsilon() *
+                            static_cast<double>(report.backends[*report.reference].steps);
+    report.limit = std::max(report.limit, report.rounding_bound);
+  }
   for (std::size_t i = 0; i < report.backends.size(); ++i) {
     BackendValidation& row = report.backends[i];
     if (row.status == ValidationStatus::ok) {
-      compare(row, results[i], results[*report.reference], controls, options.tolerance);
+      compare(row, results[i], results[*report.reference], controls, report.limit);
       if (i == *report.reference) {
         row.status = ValidationStatus::reference;
       } else if (!row.exact) {

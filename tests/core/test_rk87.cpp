@@ -3,8 +3,10 @@
 // independence of the mesh (complex step) and every failure status.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <sens/integrator/rk87.hpp>
@@ -472,6 +474,54 @@ TEST(Rk87, ReplayOnMeshIsBitForBit) {
   EXPECT_EQ(rp.steps, st.steps);
   EXPECT_EQ(rp.t_end, 40.0);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(y[i], x[i]) << i;
+}
+
+// Issue 14, item 2: the compensated update. On x' = lambda x with small steps (h lambda = 1e-3)
+// the stages round at eps |h lambda| and the update x + dx at eps |x|; without compensation that
+// last rounding accumulates over the 20000 steps (systematically, the increments all have the
+// same sign), with it the result stays within a few eps of the same discrete map computed in
+// long double. Dual<1> seeded with dx0 = 1 checks the derivative part, compensated alike.
+TEST(Rk87, CompensatedUpdateKeepsRoundOffFromAccumulating) {
+  constexpr double lambda = 1e-3, h = 1.0;
+  constexpr long steps = 20000;
+  struct Linear {
+    template <class S>
+    void operator()(double, const S* x, S* dx) const {
+      dx[0] = lambda * x[0];
+    }
+  } f;
+  // The same discrete map in long double: stage s has k_s = lambda (x + h sum_l a_sl k_l).
+  LD ref = 1.0L;
+  for (long j = 0; j < steps; ++j) {
+    LD k[13];
+    for (int st = 0; st < 13; ++st) {
+      LD y = 0.0L;
+      for (int l = 0; l < st; ++l) y += LD(T::a[st][l]) * k[l];
+      k[st] = LD(lambda) * (ref + LD(h) * y);
+    }
+    LD inc = 0.0L;
+    for (int st = 0; st < 13; ++st) inc += LD(T::b[st]) * k[st];
+    ref += LD(h) * inc;
+  }
+  std::vector<double> t(steps), hs(steps, h);
+  for (long j = 0; j < steps; ++j) t[j] = static_cast<double>(j) * h;
+  auto rel_error = [&](bool compensated) {
+    Rk87Workspace<sens::Dual<1>> ws(1);
+    sens::Dual<1> x[1];
+    x[0].v = 1.0;
+    x[0].d[0] = 1.0;
+    const auto st = sens::rk87_integrate_on_mesh(f, 1, t.data(), hs.data(), steps, x, ws, compensated);
+    EXPECT_EQ(st.status, IntegrationStatus::success);
+    // d x_N / d x_0 = x_N / x_0 = the same number for this linear map
+    return std::max(std::fabs(static_cast<double>((LD(x[0].v) - ref) / ref)),
+                    std::fabs(static_cast<double>((LD(x[0].d[0]) - ref) / ref)));
+  };
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double plain = rel_error(false), compensated = rel_error(true);
+  std::cout << "[ compensated ] x' = 1e-3 x, 20000 steps: relative error plain " << plain << ", compensated "
+            << compensated << "\n";
+  EXPECT_LE(compensated, 4 * eps);
+  EXPECT_GT(plain, 100 * eps);  // what the compensation removes
 }
 
 TEST(Rk87, StepControlHonoursMaxStepAndInitialStep) {

@@ -166,6 +166,10 @@ TEST(BackendValidation, WhatIsRefusedBeforeAnythingRuns) {
   zero.tolerance = 0;
   expect_error([&] { (void)validate_backends(*d, bs, leo(1), zero); }, ErrorKind::invalid_input,
                "the tolerance must be a positive finite number, but 0 was given");
+  ValidationOptions negative_rounding;
+  negative_rounding.rounding_per_step = -1;
+  expect_error([&] { (void)validate_backends(*d, bs, leo(1), negative_rounding); }, ErrorKind::invalid_input,
+               "the rounding per step must be a finite number >= 0, but -1 was given");
   Problem short_state = leo(1);
   short_state.x0.pop_back();
   expect_error([&] { (void)validate_backends(*d, bs, short_state); }, ErrorKind::invalid_input,

@@ -249,7 +249,9 @@ TEST(Cli, ValidateJson) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("all exact backends agree within the tolerance"), std::string::npos) << r.out;
   const json j = parse_json(read_file(dir / "cmp.json"));
-  EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "order", "reference", "tolerance", "backends", "pass"}));
+  EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "order", "reference", "tolerance", "rounding_bound", "limit",
+                                               "backends", "pass"}));
+  EXPECT_EQ(j["limit"].get<double>(), 1e-12);  // a short run: the bound is below the tolerance
   EXPECT_EQ(j["pass"], true);
   EXPECT_EQ(j["order"], 1);
   EXPECT_EQ(j["tolerance"].get<double>(), 1e-12);
@@ -276,6 +278,37 @@ TEST(Cli, ValidateRunsEachBackendAtItsHighestOrder) {
   EXPECT_EQ(j["backends"][2]["order"], 2);
   EXPECT_EQ(j["backends"][2]["stm"].get<double>(), 0.0);
   EXPECT_EQ(j["backends"][2]["stt"].get<double>(), 0.0);
+}
+
+// Issue 14, item 3: after 100 revolutions of the seed orbit `parallel` and `dual` differ by the
+// rounding of the same discrete map (several 1e-12); at the default tolerance validate passes
+// because it checks against the run's rounding bound, 16 eps per step, and says so. With
+// --no-rounding-bound the bare 1e-12 fails.
+TEST(Cli, ValidateChecksAgainstTheRoundingBoundOfTheRun) {
+  TempDir dir;
+  const std::string tof =
+      std::to_string(100 * 2 * 3.14159265358979323846 * std::sqrt(std::pow(8300.0, 3) / 398600.4418));
+  const CliRun r = run_cli({"validate", "--model", "two_body", "--backends", "dual,parallel", "--elements",
+                            seed_elements, "--tof", tof, "--json", "cmp.json"},
+                           dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  const auto lines = lines_of(r.out);
+  ASSERT_EQ(lines.size(), 5u) << r.out;
+  EXPECT_NE(lines[0].find("tolerance 1e-12, rounding bound "), std::string::npos) << lines[0];
+  EXPECT_EQ(lines[4], "all exact backends agree within the rounding bound");
+  const json j = parse_json(read_file(dir / "cmp.json"));
+  const double steps = j["backends"][0]["steps"].get<double>();
+  EXPECT_GT(steps, 14000);
+  EXPECT_DOUBLE_EQ(j["rounding_bound"].get<double>(), 16 * 2.220446049250313e-16 * steps);
+  EXPECT_EQ(j["limit"].get<double>(), j["rounding_bound"].get<double>());
+  EXPECT_GT(j["backends"][1]["stm"].get<double>(), 1e-12);  // what the bound is for
+  EXPECT_LE(j["backends"][1]["stm"].get<double>(), j["limit"].get<double>());
+
+  const CliRun bare = run_cli({"validate", "--model", "two_body", "--backends", "dual,parallel", "--elements",
+                               seed_elements, "--tof", tof, "--no-rounding-bound"},
+                              dir.path());
+  EXPECT_EQ(bare.exit_code, 2) << bare.out << bare.err;
+  EXPECT_NE(bare.out.find("some exact backends differ by more than the tolerance"), std::string::npos) << bare.out;
 }
 
 TEST(Cli, ValidateExitsNonZeroOnAMismatch) {

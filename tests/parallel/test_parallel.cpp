@@ -243,7 +243,7 @@ struct Mesh {
   sens::stepwise::StepRecords rec;
   std::vector<double> xf;
 };
-Mesh record(const Case& c, double tof) {
+Mesh record(const Case& c, double tof, bool compensated = true) {
   Mesh m;
   const int n = c.dynamics->state_dim();
   m.rec.n = n;
@@ -258,29 +258,42 @@ Mesh record(const Case& c, double tof) {
   sens::Rk87Workspace<double> ws(n);
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-13;
+  opt.compensated = compensated;
   auto obs = [&](double t, double h, const double* x, const double*) { m.rec.push(t, h, x); };
   const auto st = sens::rk87_integrate(f, n, n, 0.0, tof, m.xf.data(), opt, ws, obs);
   EXPECT_EQ(st.status, sens::IntegrationStatus::success);
   return m;
 }
 
+// The per-step maps re-take the state integration's steps with its own stage arithmetic: their
+// value parts x_j + dx_j are the plain update's states bit for bit. The default (compensated)
+// update adds the carried rounding error e_j to each increment (rk87_core.hpp), so there x_j+1
+// and x_j + dx_j may differ in the last bit, never by more.
 TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
   for (const auto& c : all_cases()) {
-    const Mesh m = record(c, c.tof);
-    const int n = c.dynamics->state_dim(), w = n + c.dynamics->control_dim();
-    for (int order : {1, 2}) {
-      std::vector<double> map(sens::map_size(w, order)), xn(n);
-      long mismatches = 0;
-      for (long j = 0; j < m.rec.size(); ++j) {
-        sens::dispatch_width(w, [&](auto W) {
-          sens::stepwise::step_map_cpu<decltype(W)::value>(
-              *c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, c.u.data(),
-              sens::default_parameters(*c.dynamics).data(), map.data(), xn.data());
-        });
-        const double* next = j + 1 < m.rec.size() ? m.rec.x.data() + (j + 1) * n : m.xf.data();
-        for (int i = 0; i < n; ++i) mismatches += xn[i] != next[i];
+    for (bool compensated : {false, true}) {
+      const Mesh m = record(c, c.tof, compensated);
+      const int n = c.dynamics->state_dim(), w = n + c.dynamics->control_dim();
+      for (int order : {1, 2}) {
+        std::vector<double> map(sens::map_size(w, order)), xn(n);
+        long mismatches = 0, beyond_one_ulp = 0;
+        for (long j = 0; j < m.rec.size(); ++j) {
+          sens::dispatch_width(w, [&](auto W) {
+            sens::stepwise::step_map_cpu<decltype(W)::value>(
+                *c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, c.u.data(),
+                sens::default_parameters(*c.dynamics).data(), map.data(), xn.data());
+          });
+          const double* next = j + 1 < m.rec.size() ? m.rec.x.data() + (j + 1) * n : m.xf.data();
+          for (int i = 0; i < n; ++i) {
+            mismatches += xn[i] != next[i];
+            beyond_one_ulp += xn[i] != next[i] && std::nextafter(xn[i], next[i]) != next[i];
+          }
+        }
+        if (!compensated) {
+          EXPECT_EQ(mismatches, 0) << c.name << " order " << order;
+        }
+        EXPECT_EQ(beyond_one_ulp, 0) << c.name << " order " << order << " compensated " << compensated;
       }
-      EXPECT_EQ(mismatches, 0) << c.name << " order " << order;
     }
   }
 }

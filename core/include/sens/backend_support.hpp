@@ -233,7 +233,7 @@ class PropagationMap {
     if (m_mesh_t != nullptr) {
       auto obs = monitored(m_p, BothObservers<rk87::NoObserver, OutputCollector<S, F>>{{}, outputs});
       stats = rk87_integrate_on_mesh(f, n, m_mesh_t->data(), m_mesh_h->data(), static_cast<long>(m_mesh_t->size()), xf,
-                                     ws, obs);
+                                     ws, obs, m_p.integrator.compensated);
     } else if (m_p.record_mesh && !m_recorded) {
       auto obs =
           monitored(m_p, BothObservers<MeshRecorder, OutputCollector<S, F>>{{&m_r.mesh_t, &m_r.mesh_h}, outputs});

@@ -48,6 +48,16 @@ struct ValidationOptions {
   // Largest accepted max relative difference of an exact backend, for each compared quantity
   // (> 0, finite).
   double tolerance = 1e-12;
+  // true: an exact backend also passes within the rounding bound of the run, when that is larger
+  // than the tolerance: rounding_per_step * DBL_EPSILON * (the reference's accepted steps).
+  // Exact backends differentiate the same discrete map and differ only by rounding, which every
+  // step commits anew (a few eps in every STM / STT entry, relative: the stage combinations and
+  // the product of the step maps) and which adds up over the steps; 16 eps per step covers the
+  // differences measured on the seed orbit after 100 revolutions (14220 steps: parallel against
+  // dual 7.9e-12 = 2.5 eps/step on the STM, 1.5e-11 = 4.6 eps/step on the STT; docs/integrator.md).
+  // false: the bare tolerance.
+  bool rounding_bound = true;
+  double rounding_per_step = 16.0;
   // true (`--backends all`): a backend that cannot run here is a row marked unavailable and does
   // not fail the report. false (an explicit list): a backend that computes no order in
   // [1, Problem::order] is an Error(unsupported) before anything runs, and one that reports a
@@ -77,6 +87,8 @@ struct ValidationReport {
   std::string model;
   int order = 1;  // Problem::order, the highest order asked for
   double tolerance = 0.0;
+  double rounding_bound = 0.0;           // rounding_per_step * eps * the reference's steps (0: not used)
+  double limit = 0.0;                    // what exact backends were checked against: max(tolerance, rounding_bound)
   std::optional<std::size_t> reference;  // index into backends; empty when none ran
   std::vector<BackendValidation> backends;
   bool pass = false;  // every row passes and there is a reference

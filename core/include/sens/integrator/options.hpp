@@ -19,6 +19,10 @@ struct IntegratorOptions {
   double safety = 0.9;          // in (0, 1]
   double fac_min = 0.2;         // in (0, 1]: strongest shrink per step
   double fac_max = 5.0;         // >= 1: strongest growth per step
+  // Compensated (Kahan) summation of the update x + h sum b_i k_i, in every part of the scalar
+  // (rk87_core.hpp, compensated_update): the rounding of each step's update no longer
+  // accumulates. false: the plain update (kept to measure what the compensation buys).
+  bool compensated = true;
 };
 
 enum class IntegrationStatus {

@@ -19,8 +19,9 @@
 
 SENS_BEGIN_NAMESPACE
 
-// Buffers of one integration: the 13 stage derivatives k[s][0..n), the stage state, and two state
-// buffers the driver swaps between steps. resize(n) allocates only when n exceeds the capacity.
+// Buffers of one integration: the 13 stage derivatives k[s][0..n), the stage state, two state
+// buffers and two compensation buffers the driver swaps between steps. resize(n) allocates only when n exceeds the
+// capacity.
 template <class S>
 class Rk87Workspace {
  public:
@@ -120,12 +121,13 @@ IntegrationStats rk87_integrate(Rhs& f, int n, int n_err, double t0, double tf, 
 }
 
 // Replays a recorded mesh: step j goes from t[j] with signed size h[j], j = 0..m-1, with no step
-// control (used by finite differences on a frozen mesh, and to recompute a trajectory bit for bit).
+// control (used by finite differences on a frozen mesh, and to recompute a trajectory bit for bit:
+// `compensated` must then be the IntegratorOptions::compensated of the recorded run).
 // Stops with non_finite (t_end = t[j], x = the state at t[j]) if a derivative is not finite;
 // otherwise t_end = t[m-1] + h[m-1].
 template <class S, class Rhs>
 IntegrationStats rk87_integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x,
-                                        Rk87Workspace<S>& ws) {
+                                        Rk87Workspace<S>& ws, bool compensated = true) {
   if (n < 1)
     throw std::invalid_argument("sens::rk87_integrate_on_mesh: n must be >= 1, but a value of " + std::to_string(n) +
                                 " was detected instead");
@@ -133,18 +135,18 @@ IntegrationStats rk87_integrate_on_mesh(Rhs& f, int n, const double* t, const do
     throw std::invalid_argument("sens::rk87_integrate_on_mesh: m must be >= 0, but a value of " + std::to_string(m) +
                                 " was detected instead");
   ws.resize(n);
-  return rk87::integrate_on_mesh(f, n, t, h, m, x, ws.data());
+  return rk87::integrate_on_mesh(f, n, t, h, m, x, ws.data(), compensated);
 }
 
 // The same with an observer of the replayed steps (it may return false to stop: cancelled).
 template <class S, class Rhs, class Observer>
 IntegrationStats rk87_integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x,
-                                        Rk87Workspace<S>& ws, Observer&& obs) {
+                                        Rk87Workspace<S>& ws, Observer&& obs, bool compensated = true) {
   if (n < 1 || m < 0)
     throw std::invalid_argument("sens::rk87_integrate_on_mesh: n must be >= 1 and m >= 0, but n = " +
                                 std::to_string(n) + " and m = " + std::to_string(m) + " were given");
   ws.resize(n);
-  return rk87::integrate_on_mesh(f, n, t, h, m, x, ws.data(), obs);
+  return rk87::integrate_on_mesh(f, n, t, h, m, x, ws.data(), obs, compensated);
 }
 
 SENS_END_NAMESPACE

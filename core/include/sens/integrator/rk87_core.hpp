@@ -44,6 +44,11 @@
 //                        that step.
 // On every outcome x holds the last accepted state, i.e. the state at t_end.
 //
+// The update x_new = x + h sum_s b_s k_s is compensated by default (IntegratorOptions::compensated;
+// Kahan summation, detail::compensated_update): the driver carries the rounding error of the
+// last update in a second buffer and adds it to the next increment, in every part of S. A
+// rejected step leaves it untouched; integrate_on_mesh replays it from 0 like integrate does.
+//
 // Finiteness is checked once per step, on the new state, not after every stage: a non-finite
 // stage propagates into the new state (every stage feeds the 8th-order solution).
 //
@@ -69,8 +74,9 @@ SENS_BEGIN_NAMESPACE
 namespace rk87 {
 
 // Scalars of storage one integration needs for n components: the 13 stage derivatives (stage s at
-// k + s * n), the stage state, and two state buffers the driver swaps between steps.
-SENS_HD constexpr long workspace_size(int n) { return 16L * n; }
+// k + s * n), the stage state, two state buffers and two compensation buffers (see
+// compensated_update) the driver swaps between steps.
+SENS_HD constexpr long workspace_size(int n) { return 18L * n; }
 
 namespace detail {
 
@@ -139,6 +145,47 @@ SENS_HD inline void increment(int n, double h, const S* __restrict__ k, S* __res
     for (int i = 0; i < m; ++i) df[i] = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, kf, m, i);
   } else {
     for (int i = 0; i < n; ++i) dx[i] = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, k, n, i);
+  }
+}
+
+// Compensated update of the 8th-order solution (Kahan's summation applied to the step, as in
+// Hairer, McLachlan and Razakarivony, "Achieving Brouwer's law with implicit Runge-Kutta
+// methods", BIT 48 (2008), Sec. 3): with e_i the rounding error the previous updates left
+// behind,
+//
+//     d_i = h * row_sum_i(b) + e_i,   x_new_i = x_i + d_i,   e_new_i = (x_i - x_new_i) + d_i,
+//
+// so that x_new + e_new = x + h sum b k to within a rounding of the small increment, and the
+// rounding of x + small, eps |x| per step, no longer accumulates over the steps (it is carried
+// in e and added to the next increment). (x_i - x_new_i) is exact (Sterbenz) whenever the
+// increment is smaller than x, the case the compensation is for.
+// For the sens scalar families the same three operations run part by part on the flat array of
+// doubles: the value parts get exactly the double run's bits, and each derivative part (an STM or
+// STT entry, carried as a part of a dual / hyper-dual number or as a component of the augmented
+// state) is compensated alike, with the same operations in the same order, so dual, hyperdual
+// and variational stay bit-identical.
+template <class S>
+SENS_HD inline void compensated_update(int n, double h, const S* __restrict__ x, const S* __restrict__ e,
+                                       const S* __restrict__ k, S* __restrict__ x_new, S* __restrict__ e_new) {
+  constexpr int parts = FlatParts<S>::value;
+  if constexpr (parts > 0) {
+    const double* xf = reinterpret_cast<const double*>(x);
+    const double* ef = reinterpret_cast<const double*>(e);
+    const double* kf = reinterpret_cast<const double*>(k);
+    double* yf = reinterpret_cast<double*>(x_new);
+    double* enf = reinterpret_cast<double*>(e_new);
+    const int m = n * parts;
+    for (int i = 0; i < m; ++i) {
+      const double d = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, kf, m, i) + ef[i];
+      yf[i] = xf[i] + d;
+      enf[i] = (xf[i] - yf[i]) + d;
+    }
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const S d = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, k, n, i) + e[i];
+      x_new[i] = x[i] + d;
+      e_new[i] = (x[i] - x_new[i]) + d;
+    }
   }
 }
 
@@ -223,6 +270,28 @@ template <class S, class Rhs>
 SENS_HD inline void stages(Rhs& f, int n, double t, double h, const S* x, S* x_new, S* k, S* y) {
   detail::stages_from<1>(f, n, t, h, x, k, y);
   detail::combine<13>(n, h, x, k, x_new);
+}
+
+// The same stages, then the compensated 8th-order solution (detail::compensated_update): x_new =
+// x + (h sum_s b_s k_s + e), e_new its rounding error. e, e_new: n scalars each (e = 0 at the
+// start of an integration).
+template <class S, class Rhs>
+SENS_HD inline void stages_compensated(Rhs& f, int n, double t, double h, const S* x, const S* e, S* x_new, S* e_new,
+                                       S* k, S* y) {
+  detail::stages_from<1>(f, n, t, h, x, k, y);
+  detail::compensated_update(n, h, x, e, k, x_new, e_new);
+}
+
+// One step with or without compensation (IntegratorOptions::compensated); e_new = 0 without.
+template <class S, class Rhs>
+SENS_HD inline void stages_update(Rhs& f, int n, double t, double h, bool compensated, const S* x, const S* e, S* x_new,
+                                  S* e_new, S* k, S* y) {
+  if (compensated) {
+    stages_compensated(f, n, t, h, x, e, x_new, e_new, k, y);
+  } else {
+    stages(f, n, t, h, x, x_new, k, y);
+    for (int i = 0; i < n; ++i) e_new[i] = S(0.0);
+  }
 }
 
 // The scaled error norm of a step whose stages are in k (see the top of this file).
@@ -315,7 +384,12 @@ SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double t
   S* y = work + 13 * n;
   S* xc = work + 14 * n;
   S* xn = work + 15 * n;
-  for (int i = 0; i < n; ++i) xc[i] = x[i];
+  S* ec = work + 16 * n;  // the compensation of xc (compensated_update)
+  S* en = work + 17 * n;
+  for (int i = 0; i < n; ++i) {
+    xc[i] = x[i];
+    ec[i] = S(0.0);
+  }
   double t = t0;
 
   f(t, static_cast<const S*>(xc), k);
@@ -345,7 +419,7 @@ SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double t
     const bool last = 1.01 * h >= detail::magnitude(remaining);
     const double hs = last ? remaining : dir * h;
 
-    stages(f, n, t, hs, static_cast<const S*>(xc), xn, k, y);
+    stages_update(f, n, t, hs, opt.compensated, static_cast<const S*>(xc), static_cast<const S*>(ec), xn, en, k, y);
     st.rhs_evaluations += 12;
     const double err =
         error_norm(n, n_err, hs, static_cast<const S*>(xc), static_cast<const S*>(xn), static_cast<const S*>(k), opt);
@@ -359,6 +433,9 @@ SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double t
       S* tmp = xc;
       xc = xn;
       xn = tmp;
+      tmp = ec;
+      ec = en;
+      en = tmp;
       t = last ? tf : t + hs;
       ++st.steps;
       st.last_step = hs;
@@ -402,14 +479,19 @@ SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double t
 // obs(t_j, h_j, x_j, x_j_plus_1) is called after each step, as for integrate().
 template <class S, class Rhs, class Observer>
 SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work,
-                                           Observer& obs) {
+                                           Observer& obs, bool compensated = true) {
   IntegrationStats st;
   st.t_end = m > 0 ? t[0] : 0.0;
   S* k = work;
   S* y = work + 13 * n;
   S* xc = work + 14 * n;
   S* xn = work + 15 * n;
-  for (int i = 0; i < n; ++i) xc[i] = x[i];
+  S* ec = work + 16 * n;
+  S* en = work + 17 * n;
+  for (int i = 0; i < n; ++i) {
+    xc[i] = x[i];
+    ec[i] = S(0.0);
+  }
   for (long j = 0; j < m; ++j) {
     st.t_end = t[j];
     f(t[j], static_cast<const S*>(xc), k);
@@ -418,7 +500,7 @@ SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const
       st.status = IntegrationStatus::non_finite;
       break;
     }
-    stages(f, n, t[j], h[j], static_cast<const S*>(xc), xn, k, y);
+    stages_update(f, n, t[j], h[j], compensated, static_cast<const S*>(xc), static_cast<const S*>(ec), xn, en, k, y);
     st.rhs_evaluations += 12;
     if (!detail::parts_finite(n, xn)) {
       st.status = IntegrationStatus::non_finite;
@@ -428,6 +510,9 @@ SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const
     S* tmp = xc;
     xc = xn;
     xn = tmp;
+    tmp = ec;
+    ec = en;
+    en = tmp;
     ++st.steps;
     st.last_step = h[j];
     st.t_end = t[j] + h[j];
@@ -441,9 +526,10 @@ SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const
 }
 
 template <class S, class Rhs>
-SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work) {
+SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work,
+                                           bool compensated = true) {
   NoObserver none;
-  return integrate_on_mesh(f, n, t, h, m, x, work, none);
+  return integrate_on_mesh(f, n, t, h, m, x, work, none, compensated);
 }
 
 }  // namespace rk87
