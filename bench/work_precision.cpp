@@ -163,9 +163,10 @@ int main(int argc, char** argv) {
   const auto variational = sens::backends::variational::create();
   const auto dual = sens::backends::dual::create();
   std::vector<Row> rows;
-  auto sweep = [&](const std::string& name, const std::function<std::pair<long, std::vector<double>>(double)>& run) {
+  auto sweep = [&](const std::string& name, double min_tol,
+                   const std::function<std::pair<long, std::vector<double>>(double)>& run) {
     double best = INFINITY;
-    for (double tol = 1e-10; tol > 5e-18; tol /= std::sqrt(10.0)) {
+    for (double tol = 1e-10; tol > 0.9 * min_tol; tol /= std::sqrt(10.0)) {
       std::pair<long, std::vector<double>> out;
       bool failed = false;
       const double t = median_time(reps, [&] {
@@ -186,7 +187,7 @@ int main(int argc, char** argv) {
   };
   for (const auto* b : {&variational, &dual}) {
     const std::string name = std::string("sens.") + std::string((*b)->name()) + " RK8(7)13M";
-    sweep(name, [&](double tol) {
+    sweep(name, 1e-17, [&](double tol) {
       sens::Problem p;
       p.x0 = x0;
       p.tf = tf;
@@ -197,7 +198,8 @@ int main(int argc, char** argv) {
       return std::make_pair(r.steps, r.stm);
     });
   }
-  sweep("odeint.rkf78 (hand STM)", [&](double tol) {
+  // odeint has no rounding floor on the step size: below 1e-15 it only grinds.
+  sweep("odeint.rkf78 (hand STM)", 1e-15, [&](double tol) {
     State42 x{};
     std::copy(x0.begin(), x0.end(), x.begin());
     for (int i = 0; i < 6; ++i) x[6 + 7 * i] = 1.0;

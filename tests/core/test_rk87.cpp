@@ -481,15 +481,18 @@ TEST(Rk87, ReplayOnMeshIsBitForBit) {
 // last rounding accumulates over the 20000 steps (systematically, the increments all have the
 // same sign), with it the result stays within a few eps of the same discrete map computed in
 // long double. Dual<1> seeded with dx0 = 1 checks the derivative part, compensated alike.
+struct SlowGrowth {  // x' = lambda x
+  static constexpr double lambda = 1e-3;
+  template <class S>
+  void operator()(double, const S* x, S* dx) const {
+    dx[0] = lambda * x[0];
+  }
+};
+
 TEST(Rk87, CompensatedUpdateKeepsRoundOffFromAccumulating) {
-  constexpr double lambda = 1e-3, h = 1.0;
+  constexpr double lambda = SlowGrowth::lambda, h = 1.0;
   constexpr long steps = 20000;
-  struct Linear {
-    template <class S>
-    void operator()(double, const S* x, S* dx) const {
-      dx[0] = lambda * x[0];
-    }
-  } f;
+  SlowGrowth f;
   // The same discrete map in long double: stage s has k_s = lambda (x + h sum_l a_sl k_l).
   LD ref = 1.0L;
   for (long j = 0; j < steps; ++j) {

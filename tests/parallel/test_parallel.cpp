@@ -267,16 +267,17 @@ Mesh record(const Case& c, double tof, bool compensated = true) {
 
 // The per-step maps re-take the state integration's steps with its own stage arithmetic: their
 // value parts x_j + dx_j are the plain update's states bit for bit. The default (compensated)
-// update adds the carried rounding error e_j to each increment (rk87_core.hpp), so there x_j+1
-// and x_j + dx_j may differ in the last bit, never by more.
+// update adds the carried rounding error e_j (at most half an ulp of x_j, rk87_core.hpp) to each
+// increment, so there x_j+1 and x_j + dx_j may differ by the rounding of x_j, never by more.
 TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
+  constexpr double kEps = 2.220446049250313e-16;
   for (const auto& c : all_cases()) {
     for (bool compensated : {false, true}) {
       const Mesh m = record(c, c.tof, compensated);
       const int n = c.dynamics->state_dim(), w = n + c.dynamics->control_dim();
       for (int order : {1, 2}) {
         std::vector<double> map(sens::map_size(w, order)), xn(n);
-        long mismatches = 0, beyond_one_ulp = 0;
+        long mismatches = 0, beyond_rounding = 0;
         for (long j = 0; j < m.rec.size(); ++j) {
           sens::dispatch_width(w, [&](auto W) {
             sens::stepwise::step_map_cpu<decltype(W)::value>(
@@ -286,13 +287,14 @@ TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
           const double* next = j + 1 < m.rec.size() ? m.rec.x.data() + (j + 1) * n : m.xf.data();
           for (int i = 0; i < n; ++i) {
             mismatches += xn[i] != next[i];
-            beyond_one_ulp += xn[i] != next[i] && std::nextafter(xn[i], next[i]) != next[i];
+            const double x_j = m.rec.x[j * n + i];
+            beyond_rounding += std::fabs(xn[i] - next[i]) > kEps * std::max(std::fabs(x_j), std::fabs(next[i]));
           }
         }
         if (!compensated) {
           EXPECT_EQ(mismatches, 0) << c.name << " order " << order;
         }
-        EXPECT_EQ(beyond_one_ulp, 0) << c.name << " order " << order << " compensated " << compensated;
+        EXPECT_EQ(beyond_rounding, 0) << c.name << " order " << order << " compensated " << compensated;
       }
     }
   }
