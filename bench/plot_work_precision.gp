@@ -27,4 +27,4 @@ sel(m) = sprintf('< grep "^%s," %s', m, csv)
 plot sel('sens.variational RK8(7)13M') using 6:5 with linespoints pt 7 title 'sens variational RK8(7)13M', \
      '' using 6:5:(sprintf('%.0e', $2)) with labels offset 1.5,0.6 font ',8' notitle, \
      sel('sens.dual RK8(7)13M') using 6:5 with linespoints pt 5 title 'sens dual RK8(7)13M', \
-     sel('odeint.rkf78 \(hand STM\)') using 6:5 with linespoints pt 9 title 'odeint rkf78, hand-written STM'
+     sel('odeint.rkf78 (hand STM)') using 6:5 with linespoints pt 9 title 'odeint rkf78, hand-written STM'
