@@ -85,7 +85,7 @@ struct BatchWorker {
     SENS_HD void operator()(double t, const S* x, S* dxdt) const { Model::template rhs<S>(t, x, u, p, dxdt); }
   };
 
-  S work[16 * N];             // rk87::workspace_size(N); x0 is seeded into its last N scalars
+  S work[rk87::workspace_size(N)];  // x0 is seeded into its last N scalars
   S u[M > 0 ? M : 1];         // the seeded controls
   rk87::Integration<S> it;    // the trajectory in flight
   IntegratorOptions opt;      // its options
@@ -98,7 +98,7 @@ struct BatchWorker {
     opt = a.options[r];
     p = row + W;
     const diff::Seeds seeds = diff::Seeds::all(W);
-    S* x0 = work + 15 * N;
+    S* x0 = work + (rk87::workspace_size(N) - N);
     diff::seed(seeds, row, 0, N, x0);
     diff::seed(seeds, row + N, N, M, u);
     Rhs f{u, p};
