@@ -17,6 +17,9 @@ option(SENS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SENS_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 option(SENS_WITH_CUDA "Build the CUDA backend when nvcc is found" ON)
 option(SENS_WITH_OCP "Build the optimal-control part (ocp/, `sens ocp`) when IPOPT is found" ON)
+set(SENS_WITH_PYTHON AUTO CACHE STRING
+    "The Python package `import sens` (python/, docs/python.md): AUTO builds it when Debian's python3, its headers, numpy and pybind11 are found; ON requires them; OFF skips it")
+set_property(CACHE SENS_WITH_PYTHON PROPERTY STRINGS AUTO ON OFF)
 
 # The plugin ABI version: bump it whenever Dynamics, SensitivityBackend, Problem, Result or the
 # plugin entry change (it names the inline namespace, see core/include/sens/version.hpp.in).
@@ -84,6 +87,11 @@ add_subdirectory(apps)
 if(SENS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+include(cmake/SensPython.cmake)
+sens_find_python()
+if(SENS_HAVE_PYTHON)
+  add_subdirectory(python)
 endif()
 if(SENS_BUILD_BENCH)
   add_subdirectory(bench)
