@@ -15,7 +15,7 @@ pybind11_add_module(sens_python MODULE NO_EXTRAS
   src/propagation.cpp
   src/validation.cpp)
 target_link_libraries(sens_python PRIVATE sens_core sens_flags)
-if(SENS_HAVE_OCP AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/ocp.cpp")
+if(SENS_HAVE_OCP)
   target_sources(sens_python PRIVATE src/ocp.cpp)
   target_link_libraries(sens_python PRIVATE sens_ocp)
   target_compile_definitions(sens_python PRIVATE SENS_PYTHON_WITH_OCP=1)
@@ -42,6 +42,7 @@ set(sens_python_sources
   sens/distributed.py
   sens/distributed.pyi
   sens/ocp.py
+  sens/ocp.pyi
   sens/py.typed)
 set(sens_python_copies "")
 foreach(f IN LISTS sens_python_sources)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks, _sens
+from . import _checks, _sens, ocp
 from ._results import BatchResult, Output, Result, Validation
 from ._sens import Backend, EngineError, InputError, Model
 
@@ -39,6 +39,7 @@ __all__ = [
     "elements_to_cartesian",
     "load_backend",
     "load_model",
+    "ocp",
     "plugins",
     "propagate",
     "propagate_batch",

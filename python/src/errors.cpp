@@ -3,7 +3,8 @@
 //   invalid_input, not_found, plugin, unsupported  ->  sens.InputError    (a ValueError)
 //   integration, device, cancelled                 ->  sens.EngineError   (a RuntimeError)
 //
-// The message is the engine's one line; the exception's `kind` attribute is the ErrorKind's name.
+// The message is the engine's one line; the exception's `kind` attribute is the ErrorKind's identifier
+// ("invalid_input", "not_found", ...).
 // Errors stay exceptions of the call that caused them: the interpreter and every loaded plugin
 // remain usable.
 #include <sens/error.hpp>
@@ -29,6 +30,27 @@ bool is_input_kind(ErrorKind kind) {
   return false;
 }
 
+// The ErrorKind as its identifier (to_string() spells it in words for messages).
+const char* kind_name(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::invalid_input:
+      return "invalid_input";
+    case ErrorKind::not_found:
+      return "not_found";
+    case ErrorKind::plugin:
+      return "plugin";
+    case ErrorKind::unsupported:
+      return "unsupported";
+    case ErrorKind::integration:
+      return "integration";
+    case ErrorKind::device:
+      return "device";
+    case ErrorKind::cancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
 // Owned by the module object (as its attributes) for the life of the interpreter.
 PyObject* g_input_error = nullptr;
 PyObject* g_engine_error = nullptr;
@@ -36,7 +58,7 @@ PyObject* g_engine_error = nullptr;
 void raise(PyObject* type, const Error& e) {
   py::object exc = py::reinterpret_steal<py::object>(PyObject_CallFunction(type, "s", e.what()));
   if (!exc) return;  // the call failed and set its own exception
-  exc.attr("kind") = to_string(e.kind());
+  exc.attr("kind") = kind_name(e.kind());
   if (const auto* ie = dynamic_cast<const IntegrationError*>(&e)) {
     exc.attr("status") = to_string(ie->status());
     exc.attr("t_end") = ie->t_end();

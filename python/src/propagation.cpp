@@ -146,10 +146,10 @@ py::array_t<T> column(const std::vector<Result>& rs, T (*get)(const Result&)) {
   return a;
 }
 
-py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, const Array& t0,
-                         const Array& tof, int order, double rtol, double atol, std::optional<long> max_steps,
-                         const std::optional<Array>& params, const std::optional<Array>& controls,
-                         std::vector<std::string> wrt, std::map<std::string, std::string> options, int threads) {
+// The rows of a batch as Problems, every shape checked; tf is formed and checked row by row.
+std::vector<Problem> batch_problems(const LoadedModel& model, const Array& x0, const Array& t0, const Array& tof,
+                                    const ProblemSpec& spec, const std::optional<Array>& params,
+                                    const std::optional<Array>& controls) {
   const Dynamics& d = *model.dynamics;
   const int n = d.state_dim(), m = d.control_dim();
   if (x0.ndim() != 2) {
@@ -165,21 +165,50 @@ py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend,
   const auto specs = d.parameter_specs();
   if (params) require_shape(*params, "params", {rows, static_cast<py::ssize_t>(specs.size())});
   if (controls) require_shape(*controls, "controls", {rows, m});
-  if (threads < 0) {
-    throw Error(ErrorKind::invalid_input,
-                fmt::format("threads must be 0 (every core) or a positive count, but {} was given", threads));
-  }
-  const ProblemSpec spec = spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options));
   const std::vector<double> defaults = default_parameters(d);
   std::vector<Problem> problems;
   problems.reserve(static_cast<std::size_t>(rows));
   for (py::ssize_t i = 0; i < rows; ++i) {
-    Problem p = make_problem(spec, t0.data()[i], tof.data()[i], fmt::format("row {}: ", i));
+    Problem p = make_problem(spec, t0.data()[i], tof.data()[i], fmt::format("batch row {}: ", i));
     p.x0 = row_vector(x0, i);
     p.params = params ? row_vector(*params, i) : defaults;
     if (controls) p.u = row_vector(*controls, i);
     problems.push_back(std::move(p));
   }
+  return problems;
+}
+
+// What propagate_batch checks before any work (every row, sens::validate), and the option keys, without
+// the work.
+void check_batch(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, const Array& t0,
+                 const Array& tof, int order, double rtol, double atol, std::optional<long> max_steps,
+                 const std::optional<Array>& params, const std::optional<Array>& controls, std::vector<std::string> wrt,
+                 std::map<std::string, std::string> options) {
+  const ProblemSpec spec = spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options));
+  const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls);
+  (void)OptionValues(*backend.backend, spec.options);  // unknown keys; values are read when it runs
+  const py::gil_scoped_release release;
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    try {
+      sens::validate(*model.dynamics, *backend.backend, problems[i]);
+    } catch (const Error& e) {
+      throw Error(e.kind(), fmt::format("batch row {}: {}", i, e.what()));
+    }
+  }
+}
+
+py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, const Array& t0,
+                         const Array& tof, int order, double rtol, double atol, std::optional<long> max_steps,
+                         const std::optional<Array>& params, const std::optional<Array>& controls,
+                         std::vector<std::string> wrt, std::map<std::string, std::string> options, int threads) {
+  const Dynamics& d = *model.dynamics;
+  const int n = d.state_dim(), m = d.control_dim();
+  if (threads < 0) {
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("threads must be 0 (every core) or a positive count, but {} was given", threads));
+  }
+  const ProblemSpec spec = spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options));
+  const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls);
   SignalWatch watch;
   BatchOptions bo;
   bo.threads = threads;
@@ -193,7 +222,7 @@ py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend,
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   watch.rethrow_if_interrupted();
 
-  const auto count = static_cast<std::size_t>(rows);
+  const std::size_t count = problems.size();
   const int q = static_cast<int>(spec.wrt.size());
   const int w = n + m + q;
   py::dict out;
@@ -258,6 +287,10 @@ void bind_propagation(py::module_& m) {
         py::arg("controls"), py::arg("wrt"), py::arg("options"), py::arg("threads"),
         "Many propagations (sens::propagate_batch), the GIL released; a dict of stacked numpy arrays. Use "
         "sens.propagate_batch.");
+  m.def("check_batch", &check_batch, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"), py::arg("tof"),
+        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
+        py::arg("controls"), py::arg("wrt"), py::arg("options"),
+        "The checks propagate_batch makes before any work (every row), without the work.");
   m.def(
       "final_time", [](double t0, double tof) { return final_time(t0, tof); }, py::arg("t0"), py::arg("tof"),
       "t0 + tof as the engine forms it, with its checks.");
