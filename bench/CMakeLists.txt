@@ -2,6 +2,7 @@
 #
 #   sens_accuracy_study     the derivative-accuracy study (issue 3); needs no Google Benchmark
 #   sens_stepwise_bench     the per-step work of `parallel`, in state steps (issue 4)
+#   sens_batch_driver       sens::propagate_batch timed from C++, for bench/python_batch_bench.py
 #   sens_propagation_bench  the propagation benchmark (issues 2 and 3); only when Google Benchmark
 #                           (Debian libbenchmark-dev) is found
 # Both link the backend classes directly (no plugin loading).
@@ -29,6 +30,11 @@ endif()
 # The per-step work of `parallel` in state steps (stepwise maps, compose_map vs compose_map_fixed).
 add_executable(sens_stepwise_bench stepwise_bench.cpp)
 target_link_libraries(sens_stepwise_bench PRIVATE sens_core sens_models sens_stepwise sens_flags sens_backend_impl_variational)
+
+# The C++ batch that bench/python_batch_bench.py measures the Python package against.
+add_executable(sens_batch_driver batch_driver.cpp)
+target_link_libraries(sens_batch_driver PRIVATE sens_core sens_flags)
+set_target_properties(sens_batch_driver PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
