@@ -34,11 +34,24 @@ def _spec(obj) -> str:
     return obj.spec
 
 
-def _run_chunk(model: str, backend: str, x0, t0, tof, params, controls, kwargs) -> BatchResult:
-    """One chunk, on a worker."""
+EVENT_TOPIC = "sens.distributed"
+
+
+def _run_chunk(model: str, backend: str, x0, t0, tof, params, controls, kwargs, first_row=0) -> BatchResult:
+    """One chunk, on a worker. A failure is also logged to the scheduler's event log (topic
+    EVENT_TOPIC: the chunk's first row and the error), one entry per try."""
     import sens  # noqa: PLC0415 (the worker's own import)
 
-    return sens.propagate_batch(model, backend, x0, tof, t0=t0, params=params, controls=controls, **kwargs)
+    try:
+        return sens.propagate_batch(model, backend, x0, tof, t0=t0, params=params, controls=controls, **kwargs)
+    except Exception as e:
+        try:
+            from distributed import get_worker  # noqa: PLC0415
+
+            get_worker().log_event(EVENT_TOPIC, {"first_row": first_row, "rows": len(x0), "error": str(e)})
+        except Exception:  # noqa: BLE001, S110 (not on a worker, or no scheduler: nothing to log to)
+            pass
+        raise
 
 
 _ROW = re.compile(r"batch row (\d+): ")
@@ -83,7 +96,8 @@ def propagate_batch(
     The arguments from model to max_steps are those of sens.propagate_batch and are checked here,
     before anything is sent, with the engine's own checks (every row, named by its index in X0).
     chunk: rows per task (default: about four tasks per worker thread). retries: how many times
-    Dask reruns a chunk that raised (a chunk on a worker that died is rescheduled anyway).
+    Dask reruns a chunk that raised (a chunk on a worker that died is rescheduled anyway); every failed
+    try is logged to the scheduler's events, topic "sens.distributed" (client.get_events).
     threads: engine threads per task (default 1: the workers' threads run the chunks in parallel).
 
     Returns one sens.BatchResult in the order of X0; wall_seconds is the sum over the chunks. A
@@ -127,6 +141,7 @@ def propagate_batch(
             None if p is None else p[a:e],
             None if u is None else u[a:e],
             kwargs,
+            a,
             key=f"sens-chunk-{token}-{k}",
             retries=retries,
             pure=False,

@@ -124,5 +124,15 @@ def test_a_chunk_that_keeps_failing_is_reported(client):
                                          chunk=20, retries=1)
     text = str(e.value)
     assert text.startswith("sens.distributed: chunk 0 (rows 0 to 19 of 40) failed after 1 retry: batch row 0: ")
+    # chunk 0 was tried twice, the first try and its retry, as its workers logged them (the events
+    # reach the scheduler asynchronously)
+    deadline = time.monotonic() + 10
+    while True:
+        events = client.get_events(sens.distributed.EVENT_TOPIC)
+        tries = [msg for _, msg in events if "vector|pairs" in msg["error"] and msg["first_row"] == 0]
+        if len(tries) >= 2 or time.monotonic() > deadline:
+            break
+        time.sleep(0.1)
+    assert len(tries) == 2, tries
     assert "option mode must be one of vector|pairs, but 'bad' was given" in text
     assert isinstance(e.value, sens.InputError)
