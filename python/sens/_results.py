@@ -27,7 +27,7 @@ class Output:
 
     def __init__(self, d: dict):
         self.t = d["t"]
-        self.xf = _readonly(d["xf"])
+        self.xf = _readonly(d.get("xf"))
         for k in _DERIVATIVES:
             setattr(self, k, _readonly(d.get(k)))
 
@@ -62,7 +62,7 @@ class Result:
         self.tf = d["tf"]
         self.n, self.m, self.q = d["n"], d["m"], d["q"]
         self.wrt = list(d["wrt"])
-        self.xf = _readonly(d["xf"])
+        self.xf = _readonly(d.get("xf"))  # None when a failed propagation reached no state
         for k in _DERIVATIVES:
             setattr(self, k, _readonly(d.get(k)))
         self.outputs = [Output(o) for o in d.get("outputs", [])]
@@ -90,7 +90,7 @@ class Result:
             j["wrt"] = list(self.wrt)
 
         def arrays(src, dst):
-            dst["xf"] = src.xf.tolist()
+            dst["xf"] = [] if src.xf is None else src.xf.tolist()
             for k in _DERIVATIVES:
                 v = getattr(src, k)
                 if v is not None:

@@ -27,10 +27,12 @@ class WatchMonitor final : public Monitor {
   SignalWatch& m_watch;
 };
 
-// xf and the derivatives the order asks for, keyed as in the CLI's JSON (result_format.cpp).
+// xf and the derivatives the order asks for, keyed as in the CLI's JSON (result_format.cpp). A
+// failed propagation may have none of them (the backends that do not integrate in the derivative
+// scalar): xf is then None and the derivatives are left out.
 template <class T>
 void add_arrays(py::dict& d, const T& r, int n, int m, int q, int order) {
-  d["xf"] = to_array(r.xf, {n});
+  d["xf"] = r.xf.empty() ? py::object(py::none()) : py::object(to_array(r.xf, {n}));
   if (order >= 1 && !r.stm.empty()) {
     d["stm"] = to_array(r.stm, {n, n});
     if (m > 0 && !r.dxf_du.empty()) d["dxf_du"] = to_array(r.dxf_du, {n, m});

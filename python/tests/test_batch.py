@@ -106,3 +106,19 @@ def test_concatenate_and_pickle():
     assert_bits_equal(joined.stm, whole.stm)
     assert list(joined.status) == list(whole.status)
     assert_bits_equal(joined.x0, X0)
+
+
+@pytest.mark.parametrize("backend", ["parallel", "finite-difference", "hyperdual"])
+def test_failures_of_backends_without_partial_derivatives(backend):
+    """parallel returns no partial state on failure, finite-difference no partial STM: None in a
+    single result, NaN in the batch's rows, and the other rows are untouched."""
+    r = sens.propagate("two_body", backend, SEED_X0, 400 * SEED_PERIOD, max_steps=500, check=False)
+    assert r.status == "too many steps" and r.message.startswith(f"{backend}: too many steps")
+    batch = sens.propagate_batch("two_body", backend, X0[:3], [400 * SEED_PERIOD, TOF, TOF], max_steps=500)
+    assert list(batch.status) == ["too many steps", "success", "success"]
+    for k in ("xf", "stm"):
+        single = getattr(r, k)
+        if single is None:
+            assert np.isnan(getattr(batch, k)[0]).all()
+        assert not np.isnan(getattr(batch, k)[1:]).any()
+    assert batch[0].status == "too many steps"
