@@ -21,6 +21,9 @@ if(SENS_HAVE_OCP)
   target_compile_definitions(sens_python PRIVATE SENS_PYTHON_WITH_OCP=1)
 endif()
 target_include_directories(sens_python PRIVATE src)
+# Where sens.build_model looks for the SDK (find_package(sens)) besides $SENS_SDK_PREFIX.
+set_source_files_properties(src/module.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SENS_PYTHON_INSTALL_PREFIX=\"${CMAKE_INSTALL_PREFIX}\";SENS_PYTHON_BUILD_DIR=\"${CMAKE_BINARY_DIR}\";SENS_PYTHON_SITE_DIR=\"${SENS_PYTHON_INSTALL_DIR}\"")
 target_include_directories(sens_python SYSTEM PRIVATE ${Python3_NumPy_INCLUDE_DIRS})
 # The installed module finds libsens relative to itself, so the prefix can move.
 file(RELATIVE_PATH sens_python_to_lib "${CMAKE_INSTALL_PREFIX}/${SENS_PYTHON_INSTALL_DIR}/sens"
@@ -37,6 +40,7 @@ set_target_properties(sens_python PROPERTIES
 set(sens_python_sources
   sens/__init__.py
   sens/__init__.pyi
+  sens/build.py
   sens/_checks.py
   sens/_results.py
   sens/distributed.py

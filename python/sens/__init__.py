@@ -23,6 +23,7 @@ import numpy as np
 from . import _checks, _sens, ocp
 from ._results import BatchResult, Output, Result, Validation
 from ._sens import Backend, EngineError, InputError, Model
+from .build import build_model
 
 __version__ = _sens.__version__
 abi_version = _sens.abi_version
@@ -36,6 +37,7 @@ __all__ = [
     "Output",
     "Result",
     "Validation",
+    "build_model",
     "elements_to_cartesian",
     "load_backend",
     "load_model",

@@ -156,6 +156,16 @@ class Validation:
     def table(self) -> str: ...
 
 def load_model(name_or_path: str | PathLike[str]) -> Model: ...
+def build_model(
+    header: str | PathLike[str],
+    *,
+    name: str | None = None,
+    type: str | None = None,
+    rebuild: bool = False,
+    jobs: int | None = None,
+    cmake: str | None = None,
+    generator: str | None = None,
+) -> Model: ...
 def load_backend(name_or_path: str | PathLike[str]) -> Backend: ...
 def plugins() -> dict[str, Any]: ...
 def elements_to_cartesian(

@@ -15,6 +15,11 @@ PYBIND11_MODULE(_sens, m) {
   m.doc() = "sens compiled core (pybind11); use the package `sens`.";
   m.attr("__version__") = SENS_VERSION_STRING;
   m.attr("abi_version") = SENS_ABI_VERSION;
+  py::dict build_info;
+  build_info["install_prefix"] = SENS_PYTHON_INSTALL_PREFIX;
+  build_info["build_dir"] = SENS_PYTHON_BUILD_DIR;
+  build_info["python_install_dir"] = SENS_PYTHON_SITE_DIR;
+  m.attr("build_info") = build_info;
   bind_errors(m);
   bind_plugins(m);
   bind_propagation(m);
