@@ -192,6 +192,7 @@ def propagate_batch(
     params=None,
     controls=None,
     wrt=None,
+    times=None,
     options=None,
     max_steps=None,
     threads=0,
@@ -203,7 +204,9 @@ def propagate_batch(
     or the backend's own batch method where it has one (the GPU batch of "cuda"), with the GIL
     released. tof and t0: one value for all rows or one per row, shape (N,). params: as in
     propagate, where a dict value or the array may also have one row per state ((N,) / (N, P)).
-    controls: (m,) for all rows or (N, m). The other arguments are those of propagate.
+    controls: (m,) for all rows or (N, m). times: output times (T,) for every row, each within the
+    row's [t0, t0 + tof]: BatchResult.outputs holds {"t": (T,), "xf": (N, T, n), "stm": (N, T, n, n),
+    ...}. The other arguments are those of propagate.
 
     Bad input raises InputError before anything runs, naming the row; a numerical failure of a row
     is that row's status and message and does not stop the others."""
@@ -224,6 +227,7 @@ def propagate_batch(
         _checks.params(m, params, rows),
         _checks.controls(m, controls, rows),
         _checks.wrt(wrt),
+        None if times is None else _checks.real_array("times", times, (None,)),
         _checks.options(options),
         _checks.integer("threads", threads, 0),
     )

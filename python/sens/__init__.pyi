@@ -133,6 +133,7 @@ class BatchResult:
     rejected_steps: npt.NDArray[np.int64]
     rhs_evaluations: npt.NDArray[np.int64]
     seconds: FloatArray
+    outputs: dict[str, FloatArray] | None
     wall_seconds: float
     @property
     def ok(self) -> npt.NDArray[np.bool_]: ...
@@ -203,6 +204,7 @@ def propagate_batch(
     params: Mapping[str, float | ArrayLike] | ArrayLike | None = None,
     controls: ArrayLike | None = None,
     wrt: str | Sequence[str] | None = None,
+    times: ArrayLike | None = None,
     options: Mapping[str, OptionValue] | None = None,
     max_steps: int | None = None,
     threads: int = 0,

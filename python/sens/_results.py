@@ -126,8 +126,9 @@ class BatchResult:
     `dxf_du` (N, n, m), `dxf_dp` (N, n, q), `d2xf_dz2` (N, n, w, w); per row `status` (array of
     str), `ok` (bool), `message`, `t_end`, `t0`, `tf`, `steps`, `rejected_steps`,
     `rhs_evaluations`, `seconds`. A row that failed holds NaN where it computed nothing (see its
-    status and message). `wall_seconds` is the wall time of the whole batch. `batch[i]` is row i
-    as a sens.Result; len(batch) is N."""
+    status and message). `outputs` (with times=...): {"t": (T,), "xf": (N, T, n), "stm": (N, T, n, n),
+    ...}, else None. `wall_seconds` is the wall time of the whole batch. `batch[i]` is row i as a
+    sens.Result; len(batch) is N."""
 
     _ROW_ARRAYS = ("xf",) + _DERIVATIVES
     _ROW_COLUMNS = ("t_end", "t0", "tf", "steps", "rejected_steps", "rhs_evaluations", "seconds")
@@ -146,6 +147,7 @@ class BatchResult:
         self.status = np.array(d["status"], dtype=str)
         self.message = np.array(d["message"], dtype=str)
         self.diagnostics = [list(x) for x in d.get("diagnostics", [[]] * len(self.status))]
+        self.outputs = d.get("outputs")
         self.wall_seconds = d.get("wall_seconds", 0.0)
 
     @property
@@ -172,6 +174,11 @@ class BatchResult:
         d["status"] = str(self.status[i])
         d["message"] = str(self.message[i])
         d["diagnostics"] = self.diagnostics[i]
+        if self.outputs is not None:
+            d["outputs"] = [
+                dict({"t": float(t)}, **{k: v[i, j].copy() for k, v in self.outputs.items() if k != "t"})
+                for j, t in enumerate(self.outputs["t"])
+            ]
         return Result(d, self.model, self.backend, self.x0[i])
 
     @classmethod
@@ -189,6 +196,10 @@ class BatchResult:
         d["status"] = [s for p in parts for s in p.status.tolist()]
         d["message"] = [s for p in parts for s in p.message.tolist()]
         d["diagnostics"] = [x for p in parts for x in p.diagnostics]
+        if first.outputs is not None:
+            d["outputs"] = {
+                k: v if k == "t" else np.concatenate([p.outputs[k] for p in parts]) for k, v in first.outputs.items()
+            }
         d["wall_seconds"] = sum(p.wall_seconds for p in parts)
         return cls(d, first.model, first.backend, np.concatenate([p.x0 for p in parts]))
 

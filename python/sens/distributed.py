@@ -85,6 +85,7 @@ def propagate_batch(
     params=None,
     controls=None,
     wrt=None,
+    times=None,
     options=None,
     max_steps=None,
     chunk=None,
@@ -116,6 +117,7 @@ def propagate_batch(
         rtol=_checks.real_scalar("rtol", rtol),
         atol=_checks.real_scalar("atol", atol),
         wrt=_checks.wrt(wrt),
+        times=None if times is None else _checks.real_array("times", times, (None,)),
         options=_checks.options(options),
         max_steps=None if max_steps is None else _checks.integer("max_steps", max_steps, 1),
         threads=_checks.integer("threads", threads, 0),
@@ -124,7 +126,7 @@ def propagate_batch(
     retries = _checks.integer("retries", retries, 0)
     # The engine's checks of every row here, so that a bad row is named by its index in X0.
     _sens.check_batch(m, b, x, t0s, tofs, kwargs["order"], kwargs["rtol"], kwargs["atol"], kwargs["max_steps"], p, u,
-                      kwargs["wrt"], kwargs["options"])
+                      kwargs["wrt"], kwargs["times"], kwargs["options"])
     if rows == 0:
         return _run_chunk(_spec(m), _spec(b), x, t0s, tofs, p, u, kwargs)
 

@@ -22,6 +22,7 @@ def propagate_batch(
     params: Mapping[str, float | npt.ArrayLike] | npt.ArrayLike | None = None,
     controls: npt.ArrayLike | None = None,
     wrt: str | Sequence[str] | None = None,
+    times: npt.ArrayLike | None = None,
     options: Mapping[str, OptionValue] | None = None,
     max_steps: int | None = None,
     chunk: int | None = None,

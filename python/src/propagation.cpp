@@ -151,7 +151,7 @@ py::array_t<T> column(const std::vector<Result>& rs, T (*get)(const Result&)) {
 // The rows of a batch as Problems, every shape checked; tf is formed and checked row by row.
 std::vector<Problem> batch_problems(const LoadedModel& model, const Array& x0, const Array& t0, const Array& tof,
                                     const ProblemSpec& spec, const std::optional<Array>& params,
-                                    const std::optional<Array>& controls) {
+                                    const std::optional<Array>& controls, const std::optional<Array>& times) {
   const Dynamics& d = *model.dynamics;
   const int n = d.state_dim(), m = d.control_dim();
   if (x0.ndim() != 2) {
@@ -167,7 +167,13 @@ std::vector<Problem> batch_problems(const LoadedModel& model, const Array& x0, c
   const auto specs = d.parameter_specs();
   if (params) require_shape(*params, "params", {rows, static_cast<py::ssize_t>(specs.size())});
   if (controls) require_shape(*controls, "controls", {rows, m});
+  if (times && times->ndim() != 1) {
+    throw Error(ErrorKind::invalid_input, fmt::format("times must be one-dimensional (the same output times for "
+                                                      "every row), but has {} dimensions",
+                                                      times->ndim()));
+  }
   const std::vector<double> defaults = default_parameters(d);
+  const std::vector<double> output_times = times ? to_vector(*times) : std::vector<double>{};
   std::vector<Problem> problems;
   problems.reserve(static_cast<std::size_t>(rows));
   for (py::ssize_t i = 0; i < rows; ++i) {
@@ -175,6 +181,7 @@ std::vector<Problem> batch_problems(const LoadedModel& model, const Array& x0, c
     p.x0 = row_vector(x0, i);
     p.params = params ? row_vector(*params, i) : defaults;
     if (controls) p.u = row_vector(*controls, i);
+    p.times = output_times;
     problems.push_back(std::move(p));
   }
   return problems;
@@ -185,9 +192,9 @@ std::vector<Problem> batch_problems(const LoadedModel& model, const Array& x0, c
 void check_batch(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, const Array& t0,
                  const Array& tof, int order, double rtol, double atol, std::optional<long> max_steps,
                  const std::optional<Array>& params, const std::optional<Array>& controls, std::vector<std::string> wrt,
-                 std::map<std::string, std::string> options) {
+                 const std::optional<Array>& times, std::map<std::string, std::string> options) {
   const ProblemSpec spec = spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options));
-  const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls);
+  const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls, times);
   (void)OptionValues(*backend.backend, spec.options);  // unknown keys; values are read when it runs
   const py::gil_scoped_release release;
   for (std::size_t i = 0; i < problems.size(); ++i) {
@@ -202,7 +209,8 @@ void check_batch(const LoadedModel& model, const LoadedBackend& backend, const A
 py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, const Array& t0,
                          const Array& tof, int order, double rtol, double atol, std::optional<long> max_steps,
                          const std::optional<Array>& params, const std::optional<Array>& controls,
-                         std::vector<std::string> wrt, std::map<std::string, std::string> options, int threads) {
+                         std::vector<std::string> wrt, const std::optional<Array>& times,
+                         std::map<std::string, std::string> options, int threads) {
   const Dynamics& d = *model.dynamics;
   const int n = d.state_dim(), m = d.control_dim();
   if (threads < 0) {
@@ -210,7 +218,7 @@ py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend,
                 fmt::format("threads must be 0 (every core) or a positive count, but {} was given", threads));
   }
   const ProblemSpec spec = spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options));
-  const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls);
+  const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls, times);
   SignalWatch watch;
   BatchOptions bo;
   bo.threads = threads;
@@ -258,6 +266,37 @@ py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend,
   if (dxf_dp) out["dxf_dp"] = dxf_dp->array();
   if (stt) out["stt"] = stt->array();
   if (d2xf_dz2) out["d2xf_dz2"] = d2xf_dz2->array();
+  // Outputs along the way: (N, T, ...) per quantity, NaN where a row stopped before a time.
+  const std::size_t nt = problems.empty() ? 0 : problems.front().times.size();
+  if (nt > 0) {
+    py::dict outputs;
+    const auto stack_outputs = [&](const char* key, std::vector<double> Output::*field,
+                                   std::vector<py::ssize_t> shape) {
+      std::size_t size = 1;
+      for (auto s : shape) size *= static_cast<std::size_t>(s);
+      shape.insert(shape.begin(), static_cast<py::ssize_t>(nt));
+      Stack st(shape, count);
+      std::vector<double> row(nt * size);
+      for (std::size_t i = 0; i < count; ++i) {
+        std::fill(row.begin(), row.end(), std::numeric_limits<double>::quiet_NaN());
+        const auto& outs = results[i].outputs;
+        for (std::size_t k = 0; k < std::min(nt, outs.size()); ++k) {
+          const auto& v = outs[k].*field;
+          if (v.size() == size) std::copy(v.begin(), v.end(), row.begin() + static_cast<std::ptrdiff_t>(k * size));
+        }
+        st.set(i, row);
+      }
+      outputs[key] = st.array();
+    };
+    stack_outputs("xf", &Output::xf, {n});
+    if (stm) stack_outputs("stm", &Output::stm, {n, n});
+    if (dxf_du) stack_outputs("dxf_du", &Output::dxf_du, {n, m});
+    if (dxf_dp) stack_outputs("dxf_dp", &Output::dxf_dp, {n, q});
+    if (stt) stack_outputs("stt", &Output::stt, {n, n, n});
+    if (d2xf_dz2) stack_outputs("d2xf_dz2", &Output::d2xf_dz2, {n, w, w});
+    outputs["t"] = to_array(problems.front().times, {static_cast<py::ssize_t>(nt)});
+    out["outputs"] = outputs;
+  }
   out["status"] = status;
   out["message"] = message;
   out["diagnostics"] = diagnostics;
@@ -286,12 +325,12 @@ void bind_propagation(py::module_& m) {
         "One propagation (sens::propagate), the GIL released; a dict of numpy arrays. Use sens.propagate.");
   m.def("propagate_batch", &propagate_batch, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"),
         py::arg("tof"), py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
-        py::arg("controls"), py::arg("wrt"), py::arg("options"), py::arg("threads"),
+        py::arg("controls"), py::arg("wrt"), py::arg("times"), py::arg("options"), py::arg("threads"),
         "Many propagations (sens::propagate_batch), the GIL released; a dict of stacked numpy arrays. Use "
         "sens.propagate_batch.");
   m.def("check_batch", &check_batch, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"), py::arg("tof"),
         py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
-        py::arg("controls"), py::arg("wrt"), py::arg("options"),
+        py::arg("controls"), py::arg("wrt"), py::arg("times"), py::arg("options"),
         "The checks propagate_batch makes before any work (every row), without the work.");
   m.def(
       "final_time", [](double t0, double tof) { return final_time(t0, tof); }, py::arg("t0"), py::arg("tof"),

@@ -122,3 +122,19 @@ def test_failures_of_backends_without_partial_derivatives(backend):
             assert np.isnan(getattr(batch, k)[0]).all()
         assert not np.isnan(getattr(batch, k)[1:]).any()
     assert batch[0].status == "too many steps"
+
+
+def test_output_times_in_a_batch():
+    times = [0.25 * TOF, 0.5 * TOF, TOF]
+    batch = sens.propagate_batch("two_body", "hyperdual", X0[:5], TOF, order=2, times=times)
+    assert batch.outputs["xf"].shape == (5, 3, 6) and batch.outputs["stt"].shape == (5, 3, 6, 6, 6)
+    assert list(batch.outputs["t"]) == times
+    for i in range(5):
+        single = sens.propagate("two_body", "hyperdual", X0[i], TOF, order=2, times=times)
+        for k, o in enumerate(single.outputs):
+            assert_bits_equal(batch.outputs["stm"][i, k], o.stm, f"row {i} output {k} stm")
+            assert_bits_equal(batch.outputs["stt"][i, k], o.stt, f"row {i} output {k} stt")
+        assert [o.t for o in batch[i].outputs] == times
+        assert_bits_equal(batch[i].outputs[1].xf, single.outputs[1].xf)
+    with pytest.raises(ValueError, match="batch row 0: output time 0"):
+        sens.propagate_batch("two_body", "dual", X0[:2], TOF, times=[2 * TOF])

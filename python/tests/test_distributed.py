@@ -136,3 +136,11 @@ def test_a_chunk_that_keeps_failing_is_reported(client):
     assert len(tries) == 2, tries
     assert "option mode must be one of vector|pairs, but 'bad' was given" in text
     assert isinstance(e.value, sens.InputError)
+
+
+def test_output_times_across_chunks(client):
+    times = [0.5 * TOF, TOF]
+    local = sens.propagate_batch("two_body", "dual", X0[:120], TOF, times=times)
+    remote = sens.distributed.propagate_batch(client, "two_body", "dual", X0[:120], TOF, times=times, chunk=50)
+    assert_bits_equal(remote.outputs["stm"], local.outputs["stm"], "outputs stm")
+    assert list(remote.outputs["t"]) == times
