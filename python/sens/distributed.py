@@ -21,7 +21,6 @@ import math
 import re
 import uuid
 
-
 from . import _checks, _sens
 from ._results import BatchResult
 
