@@ -94,7 +94,9 @@ def _guess(text: str, name, type_):
             raise _checks.refuse(
                 f"cannot tell the model's C++ type from the header ({len(structs)} structs); pass type=..."
             )
-        spaces = [n.group(1) for n in _NAMESPACE.finditer(text[: structs[0].start()])]
+        before = text[: structs[0].start()]
+        spaces = ["sens"] if "SENS_BEGIN_NAMESPACE" in before else []  # the engine's own macro
+        spaces += [n.group(1) for n in _NAMESPACE.finditer(before)]
         type_ = "::".join(spaces + [structs[0].group(1)])
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", name):
         raise _checks.refuse(f"model name {name!r} is not a plugin name (letters, digits, '_' and '-', at most 64)")
