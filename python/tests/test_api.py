@@ -134,8 +134,8 @@ def test_the_gil_is_released():
     """While a batch runs in one thread, Python code runs in another: the largest pause of the main
     thread's loop is a small part of the batch's time (it would be all of it with the GIL held)."""
     m, b = sens.load_model("two_body"), sens.load_backend("dual")
-    X = np.tile(SEED_X0, (400, 1))
-    worker = threading.Thread(target=lambda: sens.propagate_batch(m, b, X, 3 * SEED_PERIOD, threads=1))
+    X = np.tile(SEED_X0, (300, 1))
+    worker = threading.Thread(target=lambda: sens.propagate_batch(m, b, X, 10 * SEED_PERIOD, threads=1))
     t0 = time.perf_counter()
     worker.start()
     last, gap = t0, 0.0
