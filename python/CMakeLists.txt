@@ -73,8 +73,9 @@ if(SENS_BUILD_TESTS)
     "SENS_TEST_CLI=$<TARGET_FILE:sens_cli>"
     "SENS_TEST_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     "SENS_TEST_HAVE_OCP=${SENS_HAVE_OCP}"
+    "SENS_TEST_BUILD_DIR=${CMAKE_BINARY_DIR}"
     "MPLBACKEND=Agg")
-  foreach(t api cli_equality batch errors validate distributed examples ocp)
+  foreach(t api cli_equality batch errors validate distributed examples ocp build_model)
     add_test(NAME python.${t}
       COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
               "${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${t}.py"
@@ -82,4 +83,6 @@ if(SENS_BUILD_TESTS)
     set_tests_properties(python.${t} PROPERTIES LABELS "python" ENVIRONMENT "${sens_python_test_env}")
   endforeach()
   set_tests_properties(python.distributed PROPERTIES LABELS "python;distributed" TIMEOUT 600)
+  # installs the build tree into a temporary prefix: needs everything built (the README's command)
+  set_tests_properties(python.build_model PROPERTIES LABELS "python;sdk" TIMEOUT 900)
 endif()

@@ -51,14 +51,14 @@ def cache_dir() -> str:
 
 def sdk_prefixes() -> list[str]:
     """Where find_package(sens) is looked for, in order: $SENS_SDK_PREFIX (':'-separated), the
-    prefix this package is installed in, the install prefix sens was configured with, and the
-    build tree this package comes from."""
+    prefix this package is installed in, and the install prefix sens was configured with (the SDK
+    exists in an install only: `cmake --install build --prefix P`)."""
     out = [p for p in os.environ.get("SENS_SDK_PREFIX", "").split(":") if p]
     here = os.path.dirname(os.path.abspath(_sens.__file__))
     rel = _sens.build_info.get("python_install_dir", "")
     if rel and here.endswith(os.path.join(rel, "sens")):
         out.append(here[: -len(os.path.join(rel, "sens"))].rstrip(os.sep))
-    out += [_sens.build_info["install_prefix"], _sens.build_info["build_dir"]]
+    out.append(_sens.build_info["install_prefix"])
     seen, unique = set(), []
     for p in out:
         if p and p not in seen and os.path.isdir(p):
@@ -156,6 +156,12 @@ def build_model(header, *, name=None, type=None, rebuild=False, jobs=None, cmake
                 "project(sens_user_model LANGUAGES CXX)\n"
                 "find_package(sens REQUIRED CONFIG)\n"
                 f'sens_add_model_plugin({name} HEADER "{header_copy}" TYPE {type_})\n'
+                # GCC makes the model's inline statics (its params, names) STB_GNU_UNIQUE: one copy
+                # per process, whatever RTLD_LOCAL says, so an edited header rebuilt and loaded in the
+                # same process would read the first build's values. Plain weak symbols bind locally.
+                'if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")\n'
+                f"  target_compile_options(sens_model_{name.replace('-', '_')} PRIVATE -fno-gnu-unique)\n"
+                "endif()\n"
             )
         argv = [cmake, "-S", src, "-B", bld, "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_PREFIX_PATH=" + ";".join(prefixes)]
         gen = generator or ("Ninja" if shutil.which("ninja") else None)

@@ -1,7 +1,12 @@
-"""sens.build_model: a model header compiled into a plugin with the SDK, cached by content hash."""
+"""sens.build_model: a model header compiled into a plugin with the SDK, cached by content hash.
+
+The SDK exists in an install only, so the build tree is installed into a temporary prefix first
+(`cmake --install`), as a user's machine has it."""
 
 import os
 import shutil
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -13,10 +18,24 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 HEADER = os.path.join(HERE, "data", "oscillator.hpp")
 
 
+BUILD_DIR = os.environ.get("SENS_TEST_BUILD_DIR", os.path.join(HERE, "..", "..", "build"))
+
+
+@pytest.fixture(scope="module")
+def prefix(tmp_path_factory):
+    """The build tree installed into a fresh prefix: the SDK, libsens, the plugins, the package."""
+    p = tmp_path_factory.mktemp("prefix")
+    subprocess.run(["cmake", "--install", BUILD_DIR, "--prefix", str(p)], check=True, capture_output=True)
+    assert (p / "lib" / "cmake" / "sens" / "sensConfig.cmake").is_file()
+    return p
+
+
 @pytest.fixture()
-def cache(tmp_path, monkeypatch):
-    """A cache of this test's own (XDG_CACHE_HOME), so that runs do not share entries."""
+def cache(tmp_path, monkeypatch, prefix):
+    """A cache of this test's own (XDG_CACHE_HOME), so that runs do not share entries, and the SDK
+    of the installed prefix."""
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setenv("SENS_SDK_PREFIX", str(prefix))
     return tmp_path / "cache" / "sens" / "models"
 
 
@@ -69,12 +88,35 @@ def test_bad_arguments(cache, tmp_path):
         sens.build_model(HEADER, name="bad name")
 
 
-def test_the_cache_folder_is_refused_when_shared(tmp_path, monkeypatch):
+def test_the_cache_folder_is_refused_when_shared(tmp_path, monkeypatch, prefix):
     target = tmp_path / "elsewhere"
     target.mkdir()
     (tmp_path / "cache").mkdir()
     os.symlink(target, tmp_path / "cache" / "sens")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setenv("SENS_SDK_PREFIX", str(prefix))
     with pytest.raises(ValueError, match="symbolic link"):
         sens.build_model(HEADER)
     shutil.rmtree(target)
+
+
+def test_the_installed_package_finds_its_own_sdk(prefix, tmp_path):
+    """From the install, with no SENS_SDK_PREFIX: the package's own prefix is the SDK searched first,
+    and the plugin it builds loads next to the installed plugins."""
+    site = next(prefix.glob("lib/python3*/*-packages"))
+    env = {k: v for k, v in os.environ.items() if k not in ("SENS_SDK_PREFIX", "PYTHONPATH")}
+    env.update(PYTHONPATH=str(site), XDG_CACHE_HOME=str(tmp_path / "cache"), SENS_PLUGIN_PATH="")
+    code = (
+        "import sens, sens.build as b\n"
+        "print(b.sdk_prefixes()[0])\n"
+        "print(sens.__file__)\n"
+        f"m = sens.build_model({HEADER!r})\n"
+        "print(sens.propagate(m, 'dual', [1.0, 0.0], 0.5).stm[0, 0])\n"
+        "print(sens.load_backend('dual').path)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.split("\n")
+    assert lines[0] == str(prefix) and lines[1].startswith(str(site))
+    assert abs(float(lines[2]) - np.cos(1.0)) < 1e-12
+    assert lines[3].startswith(str(prefix / "lib" / "sens" / "plugins"))
