@@ -2,6 +2,7 @@
 #
 #   sens_accuracy_study     the derivative-accuracy study (issue 3); needs no Google Benchmark
 #   sens_stepwise_bench     the per-step work of `parallel`, in state steps (issue 4)
+#   sens_batch_driver       sens::propagate_batch timed from C++, for bench/python_batch_bench.py
 #   sens_batch_bench        batch throughput vs threads, and the GPU batch beside it (issue 12)
 #   sens_propagation_bench  the propagation benchmark (issues 2 and 3); only when Google Benchmark
 #                           (Debian libbenchmark-dev) is found
@@ -44,6 +45,11 @@ add_executable(sens_work_precision work_precision.cpp)
 target_link_libraries(sens_work_precision PRIVATE
   sens_core sens_models sens_flags Boost::headers sens_backend_impl_variational sens_backend_impl_dual)
 target_include_directories(sens_work_precision PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# The C++ batch that bench/python_batch_bench.py measures the Python package against.
+add_executable(sens_batch_driver batch_driver.cpp)
+target_link_libraries(sens_batch_driver PRIVATE sens_core sens_flags)
+set_target_properties(sens_batch_driver PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
