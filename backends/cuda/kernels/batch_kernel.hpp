@@ -44,7 +44,7 @@ SENS_HD constexpr int batch_parts(int w, int order) { return order == 1 ? 1 + w 
 
 // The kernel reads the host's IntegratorOptions and writes IntegrationStats as they are: NVRTC and
 // the host compiler must lay them out alike (LP64 both: long is 8 bytes).
-static_assert(sizeof(IntegratorOptions) == 9 * 8, "IntegratorOptions: 8 doubles and a long");
+static_assert(sizeof(IntegratorOptions) == 10 * 8, "IntegratorOptions: 8 doubles, a long and a bool (padded)");
 static_assert(sizeof(IntegrationStats) == 6 * 8, "IntegrationStats: a status, 3 longs and 2 doubles");
 
 // Passed by value to sens_batch: one chunk of rows (indices local to the chunk).
