@@ -13,6 +13,7 @@ pybind11_add_module(sens_python MODULE NO_EXTRAS
   src/errors.cpp
   src/plugins.cpp
   src/propagation.cpp
+  src/uncertainty.cpp
   src/validation.cpp)
 target_link_libraries(sens_python PRIVATE sens_core sens_flags)
 if(SENS_HAVE_OCP)
@@ -75,7 +76,7 @@ if(SENS_BUILD_TESTS)
     "SENS_TEST_HAVE_OCP=${SENS_HAVE_OCP}"
     "SENS_TEST_BUILD_DIR=${CMAKE_BINARY_DIR}"
     "MPLBACKEND=Agg")
-  foreach(t api cli_equality batch errors validate distributed examples ocp build_model)
+  foreach(t api cli_equality batch errors validate uncertainty distributed examples ocp build_model)
     add_test(NAME python.${t}
       COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
               "${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${t}.py"

@@ -6,6 +6,8 @@
     r.xf, r.stm, r.stt                                                           # (6,), (6, 6), (6, 6, 6)
     b = sens.propagate_batch("two_body", "dual", x0 + 1e-3 * np.random.randn(1000, 6), 3600.0)
     b.stm.shape, b.status                                                        # (1000, 6, 6), (1000,)
+    u = sens.uncertainty("two_body", "hyperdual", x0, 3600.0, np.diag([1, 1, 1, 1e-6, 1e-6, 1e-6]))
+    u.second_mean, u.second_covariance                                           # (6,), (6, 6)
 
 Models and backends are plugins, found as the `sens` command-line tool finds them
 (SENS_PLUGIN_PATH, the build tree, the install prefix): pass their names ("two_body",
@@ -21,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks, _sens, ocp
-from ._results import BatchResult, Output, Result, Validation
+from ._results import BatchResult, Output, Result, Uncertainty, Validation
 from ._sens import Backend, EngineError, InputError, Model
 from .build import build_model
 
@@ -36,6 +38,7 @@ __all__ = [
     "Model",
     "Output",
     "Result",
+    "Uncertainty",
     "Validation",
     "build_model",
     "elements_to_cartesian",
@@ -45,6 +48,7 @@ __all__ = [
     "plugins",
     "propagate",
     "propagate_batch",
+    "uncertainty",
     "validate",
 ]
 
@@ -232,6 +236,80 @@ def propagate_batch(
         _checks.integer("threads", threads, 0),
     )
     return BatchResult(d, m.name, b.name, x)
+
+
+def uncertainty(
+    model,
+    backend,
+    x0,
+    tof,
+    covariance,
+    *,
+    order=2,
+    t0=0.0,
+    rtol=1e-14,
+    atol=1e-14,
+    params=None,
+    controls=None,
+    options=None,
+    max_steps=None,
+    monte_carlo=0,
+    seed=1,
+    threads=0,
+    sampler=None,
+    keep_samples=True,
+) -> Uncertainty:
+    """Maps the Gaussian N(x0, covariance) through the propagation from t0 to t0 + tof
+    (sens::propagate_uncertainty) and returns a sens.Uncertainty.
+
+    The mean x0 is propagated with `backend` at `order` (1: the STM, 2: the STM and the STT), as
+    propagate does (Uncertainty.nominal is that sens.Result), and the covariance P0 (n, n) is
+    mapped to first order, mean xf and covariance Phi P0 Phi^T, and at order 2 also to second order
+    (Park and Scheeres 2006): mean xf + 1/2 Psi_iab P0_ab, covariance Phi P0 Phi^T + 1/2
+    tr(Psi_i P0 Psi_j P0). monte_carlo: that many draws of N(x0, P0) (from a std::mt19937_64
+    seeded with `seed`, the same on every platform), propagated as one batch on `threads` threads
+    (0: every core) by `sampler` (a backend; None: `backend`) at its lowest order, for their
+    sample mean and covariance; keep_samples: also return their final states. The other arguments
+    are those of propagate.
+
+    Raises InputError (a ValueError) for bad input, the covariance's with the engine's message (not
+    n x n, not finite, not symmetric, not positive definite), and EngineError (a RuntimeError) when
+    the mean's propagation fails or fewer than two samples succeed. The GIL is released while it
+    runs; Ctrl-C stops it."""
+    m = _checks.model(model)
+    b = _checks.backend(backend)
+    s = None if sampler is None else _checks.backend(sampler)
+    x = _checks.real_array("x0", x0, (m.state_dim,), _state_note(m))
+    n = m.state_dim
+    p0 = _checks.real_array("covariance", covariance)
+    if p0.ndim != 2:  # an n x n of the wrong size is the engine's to refuse, with its message
+        raise _checks.refuse(
+            f"covariance must have shape ({n}, {n}){_state_note(m)}, but has shape {_checks._shape_text(p0.shape)}"
+        )
+    seed = _checks.integer("seed", seed, 0)
+    if seed >= 2**64:
+        raise _checks.refuse(f"seed must be below 2**64 (a std::mt19937_64 seed), but {seed} was given")
+    d = _sens.uncertainty(
+        m,
+        b,
+        x,
+        _checks.real_scalar("t0", t0),
+        _checks.real_scalar("tof", tof),
+        _checks.order(order),
+        _checks.real_scalar("rtol", rtol),
+        _checks.real_scalar("atol", atol),
+        None if max_steps is None else _checks.integer("max_steps", max_steps, 1),
+        _checks.params(m, params),
+        _checks.controls(m, controls),
+        _checks.options(options),
+        p0,
+        _checks.integer("monte_carlo", monte_carlo, 0),
+        seed,
+        _checks.integer("threads", threads, 0),
+        s,
+        bool(keep_samples),
+    )
+    return Uncertainty(d, m.name, b.name, x, p0, None if s is None else s.name)
 
 
 def validate(

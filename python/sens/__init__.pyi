@@ -144,6 +144,24 @@ class BatchResult:
     @classmethod
     def concatenate(cls, parts: list[BatchResult]) -> BatchResult: ...
 
+class Uncertainty:
+    model: str
+    backend: str
+    sampler: str | None
+    order: int
+    x0: FloatArray
+    covariance: FloatArray
+    nominal: Result
+    first_mean: FloatArray
+    first_covariance: FloatArray
+    second_mean: FloatArray | None
+    second_covariance: FloatArray | None
+    monte_carlo_mean: FloatArray | None
+    monte_carlo_covariance: FloatArray | None
+    samples: int
+    failed: int
+    samples_xf: FloatArray | None
+
 class Validation:
     model: str
     order: int
@@ -209,6 +227,27 @@ def propagate_batch(
     max_steps: int | None = None,
     threads: int = 0,
 ) -> BatchResult: ...
+def uncertainty(
+    model: ModelLike,
+    backend: BackendLike,
+    x0: ArrayLike,
+    tof: float,
+    covariance: ArrayLike,
+    *,
+    order: Literal[1, 2] = 2,
+    t0: float = 0.0,
+    rtol: float = 1e-14,
+    atol: float = 1e-14,
+    params: Mapping[str, float] | ArrayLike | None = None,
+    controls: ArrayLike | None = None,
+    options: Mapping[str, OptionValue] | None = None,
+    max_steps: int | None = None,
+    monte_carlo: int = 0,
+    seed: int = 1,
+    threads: int = 0,
+    sampler: BackendLike | None = None,
+    keep_samples: bool = True,
+) -> Uncertainty: ...
 def validate(
     model: ModelLike,
     backends: Literal["all"] | BackendLike | Sequence[BackendLike],

@@ -1,4 +1,5 @@
-"""What sens returns: Result (one propagation), BatchResult (many), Validation (a comparison).
+"""What sens returns: Result (one propagation), BatchResult (many), Validation (a comparison),
+Uncertainty (a Gaussian mapped through a propagation).
 
 The arrays are numpy float64 arrays in the engine's layout: stm[i, j] = d xf_i / d x0_j,
 stt[i, j, k] = d2 xf_i / dx0_j dx0_k, dxf_du[i, j] = d xf_i / d u_j, dxf_dp[i, j] = d xf_i / d
@@ -208,6 +209,43 @@ class BatchResult:
         return (
             f"<sens.BatchResult model={self.model!r} backend={self.backend!r} order={self.order} rows={len(self)}"
             f" failed={bad}>"
+        )
+
+
+class Uncertainty:
+    """A Gaussian N(x0, covariance) mapped through a propagation (sens.uncertainty).
+
+    `nominal`: the mean's propagation, a sens.Result (as sens.propagate returns it, with its
+    `stm` and, at order 2, `stt`). `first_mean` (n,) and `first_covariance` (n, n): the first-order
+    map (xf, Phi P0 Phi^T); `second_mean`, `second_covariance`: the second-order map (Park and
+    Scheeres 2006), None at order 1; `monte_carlo_mean`, `monte_carlo_covariance`: the sample mean
+    and unbiased covariance of the samples' final states, None without samples. `samples`: how many
+    samples propagated successfully (the statistics are theirs), `failed`: how many did not;
+    `samples_xf` (samples, n): their final states (None without samples or with
+    keep_samples=False). `model`, `backend`, `sampler` (None: the backend), `order`, `x0`,
+    `covariance` (P0). The arrays are read-only."""
+
+    _GAUSSIANS = ("first", "second", "monte_carlo")
+
+    def __init__(self, d: dict, model: str, backend: str, x0: np.ndarray, covariance: np.ndarray, sampler=None):
+        self.model = model
+        self.backend = backend
+        self.sampler = sampler
+        self.x0 = _readonly(np.array(x0, dtype=np.float64))
+        self.covariance = _readonly(np.array(covariance, dtype=np.float64))
+        self.nominal = Result(d["nominal"], model, backend, x0)
+        self.order = self.nominal.order
+        for g in self._GAUSSIANS:
+            setattr(self, f"{g}_mean", _readonly(d.get(f"{g}_mean")))
+            setattr(self, f"{g}_covariance", _readonly(d.get(f"{g}_covariance")))
+        self.samples = int(d["samples"])
+        self.failed = int(d["failed"])
+        self.samples_xf = _readonly(d.get("samples_xf"))
+
+    def __repr__(self):
+        return (
+            f"<sens.Uncertainty model={self.model!r} backend={self.backend!r} order={self.order}"
+            f" samples={self.samples} failed={self.failed}>"
         )
 
 

@@ -1,7 +1,7 @@
 // sens python: what the pieces of the compiled module sens._sens share.
 //
 // The module is thin: numpy arrays in, the engine's Problem, sens::propagate / propagate_batch /
-// validate_backends with the GIL released, numpy arrays out. The Python package around it
+// validate_backends / propagate_uncertainty with the GIL released, numpy arrays out. The Python package around it
 // (python/sens/) checks shapes and dtypes, names the arguments in its messages, and wraps the
 // dictionaries returned here into result objects.
 #pragma once
@@ -87,10 +87,25 @@ class SignalWatch {
   bool m_interrupted = false;
 };
 
+// The engine's Monitor over a SignalWatch: a single propagation stops when Ctrl-C is pressed.
+class WatchMonitor final : public Monitor {
+ public:
+  explicit WatchMonitor(SignalWatch& watch) : m_watch(watch) {}
+  bool progress(double, double, double, long) override { return m_watch.check(); }
+
+ private:
+  SignalWatch& m_watch;
+};
+
+// A Result as the dict the package wraps into sens.Result (the keys of the CLI's JSON); `wrt` as
+// the Problem had it.
+[[nodiscard]] py::dict result_dict(const Result& r, const std::vector<std::string>& wrt);
+
 void bind_errors(py::module_& m);
 void bind_plugins(py::module_& m);
 void bind_propagation(py::module_& m);
 void bind_validation(py::module_& m);
+void bind_uncertainty(py::module_& m);
 #ifdef SENS_PYTHON_WITH_OCP
 void bind_ocp(py::module_& m);
 #endif

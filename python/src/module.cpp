@@ -24,6 +24,7 @@ PYBIND11_MODULE(_sens, m) {
   bind_plugins(m);
   bind_propagation(m);
   bind_validation(m);
+  bind_uncertainty(m);
 #ifdef SENS_PYTHON_WITH_OCP
   bind_ocp(m);
   m.attr("have_ocp") = true;

@@ -18,15 +18,6 @@ namespace sens::python {
 
 namespace {
 
-class WatchMonitor final : public Monitor {
- public:
-  explicit WatchMonitor(SignalWatch& watch) : m_watch(watch) {}
-  bool progress(double, double, double, long) override { return m_watch.check(); }
-
- private:
-  SignalWatch& m_watch;
-};
-
 // xf and the derivatives the order asks for, keyed as in the CLI's JSON (result_format.cpp). A
 // failed propagation may have none of them (the backends that do not integrate in the derivative
 // scalar): xf is then None and the derivatives are left out.
@@ -43,39 +34,6 @@ void add_arrays(py::dict& d, const T& r, int n, int m, int q, int order) {
     const int w = n + m + q;
     if (!r.d2xf_dz2.empty()) d["d2xf_dz2"] = to_array(r.d2xf_dz2, {n, w, w});
   }
-}
-
-py::dict result_dict(const Result& r, const std::vector<std::string>& wrt) {
-  py::dict d;
-  d["status"] = to_string(r.status);
-  d["message"] = r.message;
-  d["t_end"] = r.t_end;
-  d["t0"] = r.t0;
-  d["tf"] = r.tf;
-  d["order"] = r.order;
-  d["n"] = r.n;
-  d["m"] = r.m;
-  d["q"] = r.q;
-  d["wrt"] = wrt;
-  add_arrays(d, r, r.n, r.m, r.q, r.order);
-  py::list outputs;
-  for (const Output& o : r.outputs) {
-    py::dict od;
-    od["t"] = o.t;
-    add_arrays(od, o, r.n, r.m, r.q, r.order);
-    outputs.append(od);
-  }
-  d["outputs"] = outputs;
-  d["steps"] = r.steps;
-  d["rejected_steps"] = r.rejected_steps;
-  d["rhs_evaluations"] = r.rhs_evaluations;
-  d["seconds"] = r.seconds;
-  d["diagnostics"] = r.diagnostics;
-  if (!r.mesh_t.empty()) {
-    d["mesh_t"] = to_array(r.mesh_t, {static_cast<py::ssize_t>(r.mesh_t.size())});
-    d["mesh_h"] = to_array(r.mesh_h, {static_cast<py::ssize_t>(r.mesh_h.size())});
-  }
-  return d;
 }
 
 ProblemSpec spec_from(int order, double rtol, double atol, std::optional<long> max_steps, std::vector<std::string> wrt,
@@ -317,6 +275,39 @@ py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend,
 }
 
 }  // namespace
+
+py::dict result_dict(const Result& r, const std::vector<std::string>& wrt) {
+  py::dict d;
+  d["status"] = to_string(r.status);
+  d["message"] = r.message;
+  d["t_end"] = r.t_end;
+  d["t0"] = r.t0;
+  d["tf"] = r.tf;
+  d["order"] = r.order;
+  d["n"] = r.n;
+  d["m"] = r.m;
+  d["q"] = r.q;
+  d["wrt"] = wrt;
+  add_arrays(d, r, r.n, r.m, r.q, r.order);
+  py::list outputs;
+  for (const Output& o : r.outputs) {
+    py::dict od;
+    od["t"] = o.t;
+    add_arrays(od, o, r.n, r.m, r.q, r.order);
+    outputs.append(od);
+  }
+  d["outputs"] = outputs;
+  d["steps"] = r.steps;
+  d["rejected_steps"] = r.rejected_steps;
+  d["rhs_evaluations"] = r.rhs_evaluations;
+  d["seconds"] = r.seconds;
+  d["diagnostics"] = r.diagnostics;
+  if (!r.mesh_t.empty()) {
+    d["mesh_t"] = to_array(r.mesh_t, {static_cast<py::ssize_t>(r.mesh_t.size())});
+    d["mesh_h"] = to_array(r.mesh_h, {static_cast<py::ssize_t>(r.mesh_h.size())});
+  }
+  return d;
+}
 
 void bind_propagation(py::module_& m) {
   m.def("propagate", &propagate, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"), py::arg("tof"),
