@@ -86,10 +86,10 @@ struct BatchWorker {
   };
 
   S work[rk87::workspace_size(N)];  // x0 is seeded into its last N scalars
-  S u[M > 0 ? M : 1];         // the seeded controls
-  rk87::Integration<S> it;    // the trajectory in flight
-  IntegratorOptions opt;      // its options
-  const double* p = nullptr;  // its parameters (in the row)
+  S u[M > 0 ? M : 1];               // the seeded controls
+  rk87::Integration<S> it;          // the trajectory in flight
+  IntegratorOptions opt;            // its options
+  const double* p = nullptr;        // its parameters (in the row)
 
   // Seeds row r and starts its integration; false when it ends at once (tf == t0, or a
   // non-finite f(t0, x0)).
