@@ -8,6 +8,7 @@
 #include <exception>
 #include <mutex>
 #include <new>
+#include <sens/backend_support.hpp>
 #include <sens/batch.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
@@ -191,39 +192,41 @@ const Problem& resolved(const Dynamics& d, const Problem& p, Problem& storage) {
 }
 
 Result failed_result(const Dynamics& d, const Problem& p, const IntegrationError& e) {
-  Result r;
-  r.n = d.state_dim();
-  r.m = d.control_dim();
-  r.q = static_cast<int>(p.wrt.size());
-  r.order = p.order;
-  r.t0 = p.t0;
-  r.tf = p.tf;
+  Result r = make_result(d, p);
   r.status = e.status();
   r.message = e.what();
   r.t_end = e.t_end();
   return r;
 }
 
-// Runs `run` (the backend's method, called from a friend of SensitivityBackend) for one checked
-// and resolved problem and checks what it returns. A backend is untrusted code: anything it throws
-// that is not a sens::Error (std::bad_alloc aside) becomes one that names it, instead of
-// terminating the host.
-template <class Run>
-Result run_checked(const Dynamics& d, const SensitivityBackend& b, const Problem& p, Run&& run) {
-  const auto start = std::chrono::steady_clock::now();
-  Result r;
+// Calls f(), a call into the backend. A backend is untrusted code: anything it throws that is not
+// a sens::Error (std::bad_alloc aside) becomes one that names it (`where`: which of its methods),
+// instead of terminating the host.
+template <class F>
+decltype(auto) guarded(const SensitivityBackend& b, const char* where, F&& f) {
   try {
-    r = run(p);
-  } catch (const IntegrationError& e) {  // a numerical outcome without a partial result
-    r = failed_result(d, p, e);
+    return f();
   } catch (const Error&) {
     throw;
   } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception& e) {
-    throw Error(ErrorKind::plugin, fmt::format("backend '{}' failed: {}", b.name(), e.what()));
+    throw Error(ErrorKind::plugin, fmt::format("backend '{}' failed{}: {}", b.name(), where, e.what()));
   } catch (...) {
     throw Error(ErrorKind::plugin, fmt::format("backend '{}' threw something that is not an exception", b.name()));
+  }
+}
+
+// Runs `run` (the backend's method, called from a friend of SensitivityBackend) for one checked
+// and resolved problem and checks what it returns.
+template <class Run>
+Result run_checked(const Dynamics& d, const SensitivityBackend& b, const Problem& p, Run&& run) {
+  const auto start = std::chrono::steady_clock::now();
+  Result r;
+  try {
+    r = guarded(b, "", [&] { return run(p); });
+  } catch (const IntegrationError& e) {  // a numerical outcome without a partial result
+    r = failed_result(d, p, e);
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.ok()) r.t_end = p.tf;
@@ -277,18 +280,7 @@ std::vector<Result> propagate_batch(const Dynamics& d, const SensitivityBackend&
   {
     const auto start = std::chrono::steady_clock::now();
     std::vector<Result> own;
-    bool done = false;
-    try {
-      done = b.run_batch(d, rows, own);
-    } catch (const Error&) {
-      throw;
-    } catch (const std::bad_alloc&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw Error(ErrorKind::plugin, fmt::format("backend '{}' failed in its batch method: {}", b.name(), e.what()));
-    } catch (...) {
-      throw Error(ErrorKind::plugin, fmt::format("backend '{}' threw something that is not an exception", b.name()));
-    }
+    const bool done = guarded(b, " in its batch method", [&] { return b.run_batch(d, rows, own); });
     if (done) {
       if (own.size() != total)
         throw Error(ErrorKind::plugin,
