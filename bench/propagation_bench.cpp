@@ -31,6 +31,8 @@
 //   --sens_fd_stt_max_days=D    longest TOF for the finite-difference STT row (default 25)
 //   --sens_note=TEXT            a line copied into the markdown (e.g. "machine was loaded")
 //   --sens_revision=TEXT        the source revision, copied into the markdown
+//   --sens_plain_update         the plain update x + h sum b_i k_i instead of the compensated one
+//                               (IntegratorOptions::compensated = false): what the compensation costs
 //   --sens_no_check             skip the start-up check of the odeint baseline against the engine
 //                               (for profiling one benchmark alone)
 // The tables use, per benchmark, the median over repetitions of the CPU time per iteration
@@ -270,6 +272,8 @@ Fixture& fixture() {
   return f;
 }
 
+bool g_compensated = true;  // --sens_plain_update clears it
+
 void bench_sens(benchmark::State& st, const sens::SensitivityBackend* backend, double days, int order,
                 std::map<std::string, std::string> options) {
   Fixture& f = fixture();
@@ -280,6 +284,7 @@ void bench_sens(benchmark::State& st, const sens::SensitivityBackend* backend, d
   p.order = order;
   p.integrator.rtol = k_tol;
   p.integrator.atol = k_tol;
+  p.integrator.compensated = g_compensated;
   p.options = std::move(options);
   sens::Result r;
   for (auto _ : st) {
@@ -545,6 +550,10 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (i > 0 && std::strcmp(argv[i], "--sens_no_check") == 0) {
       check_baseline = false;
+      continue;
+    }
+    if (i > 0 && std::strcmp(argv[i], "--sens_plain_update") == 0) {
+      g_compensated = false;
       continue;
     }
     if (i > 0 && (take_flag(argv[i], "--sens_csv", csv_path) || take_flag(argv[i], "--sens_md", md_path) ||

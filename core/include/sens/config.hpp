@@ -15,6 +15,17 @@
 #define SENS_HD
 #endif
 
+// SENS_HD_INLINE: SENS_HD inline, and always inlined by g++ / clang. For the per-element folds of
+// the integrator's stage combinations (rk87_core.hpp), which GCC's size heuristics otherwise
+// leave as a call per element, which then also keeps the loop around them from vectorising.
+#if defined(__CUDACC__) || defined(__CUDACC_RTC__)
+#define SENS_HD_INLINE __host__ __device__ __forceinline__
+#elif defined(__GNUC__)
+#define SENS_HD_INLINE inline __attribute__((always_inline))
+#else
+#define SENS_HD_INLINE inline
+#endif
+
 // Every public declaration lives in the inline namespace sens::v<ABI> (see version.hpp).
 #define SENS_BEGIN_NAMESPACE \
   namespace sens {           \

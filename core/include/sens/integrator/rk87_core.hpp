@@ -114,7 +114,7 @@ SENS_HD constexpr double error_weight() {
 // sum_q w_q k_{col_q, i} over the nonzero entries of row R, as a left fold in column order:
 // ((w_0 k_0 + w_1 k_1) + w_2 k_2) + ...
 template <int R, class T, int... Q>
-SENS_HD inline T row_sum(IntSeq<Q...>, const T* __restrict__ k, int stride, int i) {
+SENS_HD_INLINE T row_sum(IntSeq<Q...>, const T* __restrict__ k, int stride, int i) {
   return (... + (row_weight<R, Q>() * k[row_col<R, Q>() * stride + i]));
 }
 
