@@ -7,6 +7,7 @@ add_library(sens_ocp SHARED
   src/problems.cpp
   src/solution.cpp
   src/solver.cpp
+  src/warm_start.cpp
   src/transcription.cpp)
 add_library(sens::ocp ALIAS sens_ocp)
 target_include_directories(sens_ocp PUBLIC

@@ -1,3 +1,7 @@
+// sens ocp: the flipped Radau transcription's NLP functions (ocp/transcription.hpp): the
+// constraints, their Jacobian by the chosen pointwise scheme and the exact hyper-dual Hessian of
+// the Lagrangian, with their sparsity. One subject (the NLP of Eq. 11-15, 33-43 of the dual-number
+// paper, D'Onofrio, Sagliano and Arslantas) kept in one file although it is over 450 lines.
 #include <algorithm>
 #include <array>
 #include <cmath>
