@@ -2,7 +2,7 @@
 # A device run for a middling amount of device time (~6 min): the GPU tests of bench/device/quick.sh,
 # then the whole GPU batch test and the batch throughput table of issue 12 (sens_batch_bench: 10^3,
 # 10^4, 10^5 trajectories, orders 1 and 2, the GPU batch against the CPU batch on all cores), with
-# the NVRTC modules of two_body compiled in parallel first.   carry [".device"]; bash bench/device/mid.sh
+# the NVRTC modules compiled in parallel first.   carry [".device"]; bash bench/device/mid.sh
 set -uo pipefail
 OUT=${OUT:-/tmp/sens-out}; mkdir -p "$OUT"
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -10,12 +10,15 @@ bash "$root/.device/unpack.sh" > "$OUT/unpack.log" 2>&1
 export CMAKE_PREFIX_PATH=/tmp/deps/usr LD_LIBRARY_PATH=/tmp/deps/usr/lib/x86_64-linux-gnu SENS_CACHE_DIR=/tmp/sens-cache
 { nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv; lscpu | grep -E 'Model name|^CPU\(s\)'; } | tee "$OUT/machine.txt"
 cmake -S "$root" -B /tmp/b -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 -DSENS_WITH_PYTHON=OFF > "$OUT/cfg.log" 2>&1 || { tail -20 "$OUT/cfg.log"; exit 1; }
-ninja -C /tmp/b -j16 test_cuda test_cuda_batch sens_batch_bench sens_model_two_body > "$OUT/build.log" 2>&1 || { grep -a -E 'error|FAILED' -A3 "$OUT/build.log" | head -40; exit 1; }
+ninja -C /tmp/b -j16 test_cuda test_cuda_batch sens_batch_bench sens_model_two_body sens_model_two_body_j2 sens_model_cr3bp > "$OUT/build.log" 2>&1 || { grep -a -E 'error|FAILED' -A3 "$OUT/build.log" | head -40; exit 1; }
 echo "built after ${SECONDS} s"
 arch=$(nvidia-smi --query-gpu=compute_cap --format=csv,noheader | head -n 1 | tr -d '.')
 pids=""
 for mo in two_body:1 two_body:2; do
   SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda --gtest_filter=CudaNvrtc.PopulateCacheWhenAsked >> "$OUT/nvrtc.log" 2>&1 & pids="$pids $!"
+done
+# Every model's batch kernel (CudaBatch.AgreesWithDualAndHyperdualRowByRowOnEveryModel), in parallel.
+for mo in two_body:1 two_body:2 two_body_j2:1 two_body_j2:2 cr3bp:1 cr3bp:2 orbit_raising:1 orbit_raising:2 shuttle_reentry:1 shuttle_reentry:2; do
   SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda_batch --gtest_filter=CudaBatchNvrtc.PopulateCacheWhenAsked >> "$OUT/nvrtc.log" 2>&1 & pids="$pids $!"
 done
 for p in $pids; do wait $p; done
