@@ -528,6 +528,22 @@ TYPED_TEST(ScalarRules, PowDoubleScalar) {
   }
 }
 
+// pow(u, 0) and pow(0, u) with u > 0 are constants whatever the seed (cases 1 and 4 of
+// derivative_scalar.hpp): every derivative part is +0, not the -0 (or NaN) that 0 times a
+// negative (or non-finite) seed part would give, so that the three scalar kinds agree bit for bit.
+TYPED_TEST(ScalarRules, PowWithAConstantResultHasZeroDerivativeParts) {
+  using K = Kind<TypeParam>;
+  const TypeParam a = K::sample_a();  // derivative parts of both signs
+  for (const TypeParam& r : {pow(a, 0.0), pow(0.0, a * a), pow(a, TypeParam(0.0))}) {
+    const auto parts = K::parts(r);
+    EXPECT_EQ(parts[0], r.v);
+    for (std::size_t i = 1; i < parts.size(); ++i) {
+      EXPECT_EQ(parts[i], 0.0) << i;
+      EXPECT_FALSE(std::signbit(parts[i])) << i;
+    }
+  }
+}
+
 TYPED_TEST(ScalarRules, PowScalarScalar) {
   check_binary<TypeParam>(
       [](auto a, auto b) { return pow(a, b); },

@@ -18,12 +18,13 @@
 //
 // Rules. For one argument, with h the (non-real) part of the argument,
 //   f(a + h) ~= f(a) + f'(a) h + f''(a) h^2/2,
-// which on the components reads (detail::chain below)
+// which on the components reads (the member chain(t) below)
 //   v = f(a),  g_j = f'(a) a.g_j,  h_jk = f'(a) a.h_jk + f''(a) a.g_j a.g_k.
 // So every one-argument function is given by its three Taylor coefficients (f, f', f''): the
-// functions detail::taylor_* below compute them, each headed by its second-order expansion, and
-// HyperPair (hyper_pair.hpp) uses the same coefficients. Two-argument functions (atan2, hypot,
-// pow) are given by their value and five partials (detail::Partials2). Products:
+// elementary functions and their coefficients (detail::taylor_*, each headed by its second-order
+// expansion) are written once for Dual, HyperDual and HyperPair in derivative_scalar.hpp, as are
+// the comparisons. Two-argument functions (atan2, hypot, pow) are given by their value and five
+// partials (detail::Partials2). Products:
 //   h_jk(a b) = a.v b.h_jk + a.h_jk b.v + a.g_j b.g_k + a.g_k b.g_j.
 //
 // As for Dual, the value part of every result is the same floating-point operation as in the
@@ -47,6 +48,7 @@ struct HyperDual {
   static_assert(N >= 1, "a hyper-dual number needs at least one derivative direction");
 
   static constexpr int hess_size = N * (N + 1) / 2;
+  static constexpr int order = 2;  // highest derivative order carried
 
   double v;                   // value
   double g[N];                // gradient: g[j] = dx/dp_j
@@ -102,196 +104,27 @@ struct HyperDual {
   }
   SENS_HD constexpr HyperDual& operator*=(double s) { return *this = *this * s; }
   SENS_HD constexpr HyperDual& operator/=(double s) { return *this = *this / s; }
+
+  // The chain rules through which derivative_scalar.hpp's elementary functions act on a
+  // HyperDual (defined below): f(*this) for a one-argument f with Taylor coefficients t, and
+  // f(a, b) for a two-argument f with partials p.
+  SENS_HD constexpr HyperDual chain(const detail::Taylor2& t) const;
+  SENS_HD static constexpr HyperDual chain(const HyperDual& a, const HyperDual& b, const detail::Partials2& p);
+
+  // True when there is no gradient and no Hessian part (a constant).
+  SENS_HD constexpr bool is_constant() const;
 };
+
+namespace detail {
+template <int N>
+struct IsDerivativeScalar<HyperDual<N>> {
+  static constexpr bool value = true;
+};
+}  // namespace detail
 
 template <int N>
 SENS_HD constexpr double value(const HyperDual<N>& x) {
   return x.v;
-}
-
-namespace detail {
-
-// Second-order Taylor coefficients of a one-argument function at a point: f, f' and f''.
-struct Taylor2 {
-  double f, d1, d2;
-};
-
-// Value and partials up to second order of a two-argument function f(a, b).
-struct Partials2 {
-  double f, fa, fb, faa, fab, fbb;
-};
-
-// The coefficients of f(a, b) as a function of a alone (b constant) or of b alone.
-SENS_HD constexpr Taylor2 in_first(const Partials2& p) { return Taylor2{p.f, p.fa, p.faa}; }
-SENS_HD constexpr Taylor2 in_second(const Partials2& p) { return Taylor2{p.f, p.fb, p.fbb}; }
-
-// ---- second-order Taylor coefficients (shared by HyperDual and HyperPair) ----
-
-// sqrt(a + h) ~= sqrt(a) + h / (2 sqrt(a)) - h^2 / (8 a sqrt(a))
-SENS_HD inline Taylor2 taylor_sqrt(double a) {
-  const double s = sqrt(a);
-  const double d1 = 0.5 / s;
-  return Taylor2{s, d1, -0.5 * d1 / a};
-}
-
-// cbrt(a + h) ~= cbrt(a) + h / (3 cbrt(a)^2) - h^2 / (9 a cbrt(a)^2)
-SENS_HD inline Taylor2 taylor_cbrt(double a) {
-  const double c = cbrt(a);
-  const double d1 = 1.0 / (3.0 * c * c);
-  return Taylor2{c, d1, (-2.0 / 3.0) * d1 / a};
-}
-
-// exp(a + h) ~= exp(a) (1 + h + h^2/2)
-SENS_HD inline Taylor2 taylor_exp(double a) {
-  const double e = exp(a);
-  return Taylor2{e, e, e};
-}
-
-// log(a + h) ~= log(a) + h / a - h^2 / (2 a^2)
-SENS_HD inline Taylor2 taylor_log(double a) {
-  const double d1 = 1.0 / a;
-  return Taylor2{log(a), d1, -d1 * d1};
-}
-
-// sin(a + h) ~= sin(a) + cos(a) h - sin(a) h^2/2
-SENS_HD inline Taylor2 taylor_sin(double a) {
-  const double s = sin(a);
-  return Taylor2{s, cos(a), -s};
-}
-
-// cos(a + h) ~= cos(a) - sin(a) h - cos(a) h^2/2
-SENS_HD inline Taylor2 taylor_cos(double a) {
-  const double c = cos(a);
-  return Taylor2{c, -sin(a), -c};
-}
-
-// tan(a + h) ~= tan(a) + (1 + tan(a)^2) h + tan(a) (1 + tan(a)^2) h^2
-SENS_HD inline Taylor2 taylor_tan(double a) {
-  const double t = tan(a);
-  const double d1 = 1.0 + t * t;
-  return Taylor2{t, d1, 2.0 * t * d1};
-}
-
-// asin(a + h) ~= asin(a) + h / sqrt(1 - a^2) + a h^2 / (2 (1 - a^2)^(3/2))
-SENS_HD inline Taylor2 taylor_asin(double a) {
-  const double r = 1.0 / sqrt(1.0 - a * a);
-  return Taylor2{asin(a), r, a * r * r * r};
-}
-
-// acos(a + h) ~= acos(a) - h / sqrt(1 - a^2) - a h^2 / (2 (1 - a^2)^(3/2))
-SENS_HD inline Taylor2 taylor_acos(double a) {
-  const double r = 1.0 / sqrt(1.0 - a * a);
-  return Taylor2{acos(a), -r, -a * r * r * r};
-}
-
-// atan(a + h) ~= atan(a) + h / (1 + a^2) - a h^2 / (1 + a^2)^2
-SENS_HD inline Taylor2 taylor_atan(double a) {
-  const double r = 1.0 / (1.0 + a * a);
-  return Taylor2{atan(a), r, -2.0 * a * r * r};
-}
-
-// sinh(a + h) ~= sinh(a) + cosh(a) h + sinh(a) h^2/2
-SENS_HD inline Taylor2 taylor_sinh(double a) {
-  const double s = sinh(a);
-  return Taylor2{s, cosh(a), s};
-}
-
-// cosh(a + h) ~= cosh(a) + sinh(a) h + cosh(a) h^2/2
-SENS_HD inline Taylor2 taylor_cosh(double a) {
-  const double c = cosh(a);
-  return Taylor2{c, sinh(a), c};
-}
-
-// tanh(a + h) ~= tanh(a) + (1 - tanh(a)^2) h - tanh(a) (1 - tanh(a)^2) h^2
-SENS_HD inline Taylor2 taylor_tanh(double a) {
-  const double t = tanh(a);
-  const double d1 = 1.0 - t * t;
-  return Taylor2{t, d1, -2.0 * t * d1};
-}
-
-// |a + h| ~= |a| + sign(a) h  (+ 0 h^2), taking sign(0) = +1 (the right derivative).
-SENS_HD inline Taylor2 taylor_abs(double a) { return Taylor2{fabs(a), a < 0.0 ? -1.0 : 1.0, 0.0}; }
-
-// atan2(a + h, b + k) ~= atan2(a, b) + (b h - a k) / r^2
-//                        + (-a b h^2 + (a^2 - b^2) h k + a b k^2) / r^4,    r^2 = a^2 + b^2
-// (a is the y argument, b the x argument).
-SENS_HD inline Partials2 partials_atan2(double a, double b) {
-  const double inv = 1.0 / (a * a + b * b);
-  const double inv2 = inv * inv;
-  const double ab2 = 2.0 * a * b * inv2;
-  return Partials2{atan2(a, b), b * inv, -a * inv, -ab2, (a * a - b * b) * inv2, ab2};
-}
-
-// hypot(a + h, b + k) ~= r + (a h + b k) / r + (b h - a k)^2 / (2 r^3),    r = hypot(a, b)
-SENS_HD inline Partials2 partials_hypot(double a, double b) {
-  const double r = hypot(a, b);
-  const double inv = 1.0 / r;
-  const double fa = a * inv;
-  const double fb = b * inv;
-  return Partials2{r, fa, fb, fb * fb * inv, -fa * fb * inv, fa * fa * inv};
-}
-
-// ---- pow ----
-//
-// pow(a + h, p) ~= a^p + p a^(p-1) h + p (p-1) a^(p-2) h^2/2                 (exponent constant)
-// pow(b, x + k) ~= b^x + b^x log(b) k + b^x log(b)^2 k^2/2                   (base constant)
-// pow(a + h, x + k) ~= a^x + x a^(x-1) h + a^x log(a) k
-//                      + x (x-1) a^(x-2) h^2/2 + a^(x-1) (1 + x log(a)) h k + a^x log(a)^2 k^2/2
-//
-// The value part is always pow(a, x) of the plain-double program. The derivative formulas are
-// evaluated literally except where they would give NaN for a derivative that exists (the
-// numbering continues Dual's list in dual.hpp):
-//  1. Exponent p == 0: pow(a, 0) == 1 for every a, so f' = f'' = 0 exactly.
-//  1b. Exponent p == 1: f'' = 0 exactly (the literal 0 * pow(0, -1) would be NaN at a == 0).
-//  2. Base a == 0, integer p >= 2: the literal formulas are exact, since pow(0, 0) == 1: p == 2
-//     gives f' = 0, f'' = 2; p >= 3 gives f' = f'' = 0. A negative base with an integer exponent
-//     is exact the same way.
-//  3. Base a == 0 with a non-integer p: f' or f'' is infinite (vertical tangent or infinite
-//     curvature) and left to the literal formula; a < 0 with a non-integer p gives NaN.
-//  4. Constant base b == 0, exponent x > 0: 0^x == 0 near x, so the x-derivatives are exactly 0
-//     (the literal 0 * log(0) would be NaN). b == 0 with x <= 0 and b < 0 have no derivative in x.
-//  5. pow(hd, hd) with a constant exponent: pow(hd, double) (cases 1-3).
-//  6. pow(hd, hd) with a constant base: pow(double, hd) (case 4).
-//  7. pow(hd, hd) with both varying: the partials, with cases 1/1b for the pure-base terms and,
-//     at a == 0 with x > 0, case 4 for the pure-exponent terms; the mixed term
-//     a^(x-1) (1 + x log(a)) is then 0 for x > 1 (its limit) and -inf for x <= 1.
-
-// pow(a + h, p), p constant: cases 1, 1b, 2, 3.
-SENS_HD inline Taylor2 taylor_pow_of_base(double a, double p) {
-  const double f = pow(a, p);
-  if (p == 0.0) return Taylor2{f, 0.0, 0.0};               // case 1
-  const double d1 = p * pow(a, p - 1.0);                   // cases 2, 3
-  if (p == 1.0) return Taylor2{f, d1, 0.0};                // case 1b
-  return Taylor2{f, d1, p * (p - 1.0) * pow(a, p - 2.0)};  // cases 2, 3
-}
-
-// pow(b, x + k), b constant: case 4.
-SENS_HD inline Taylor2 taylor_pow_of_exponent(double b, double x) {
-  const double f = pow(b, x);
-  if (b == 0.0 && x > 0.0) return Taylor2{f, 0.0, 0.0};  // case 4
-  const double l = log(b);
-  const double d1 = f * l;
-  return Taylor2{f, d1, d1 * l};
-}
-
-// pow(a + h, x + k), both varying: case 7.
-SENS_HD inline Partials2 partials_pow(double a, double x) {
-  Partials2 p{};
-  p.f = pow(a, x);
-  const double pm1 = pow(a, x - 1.0);
-  p.fa = x == 0.0 ? 0.0 : x * pm1;                                         // case 1
-  p.faa = (x == 0.0 || x == 1.0) ? 0.0 : x * (x - 1.0) * pow(a, x - 2.0);  // cases 1, 1b
-  if (a == 0.0 && x > 0.0) {                                               // case 4
-    p.fb = 0.0;
-    p.fbb = 0.0;
-    p.fab = x > 1.0 ? 0.0 : pm1 * (1.0 + x * log(a));
-  } else {
-    const double l = log(a);
-    p.fb = p.f * l;
-    p.fbb = p.fb * l;
-    p.fab = pm1 * (1.0 + x * l);
-  }
-  return p;
 }
 
 // ---- the chain rule on HyperDual ----
@@ -299,14 +132,14 @@ SENS_HD inline Partials2 partials_pow(double a, double x) {
 // f(a + h) ~= f(a) + f'(a) h + f''(a) h^2/2:
 //   g_j = f' a.g_j,  h_jk = f' a.h_jk + f'' a.g_j a.g_k.
 template <int N>
-SENS_HD constexpr HyperDual<N> chain(const HyperDual<N>& a, const Taylor2& t) {
-  HyperDual<N> r;
+SENS_HD constexpr HyperDual<N> HyperDual<N>::chain(const detail::Taylor2& t) const {
+  HyperDual r;
   r.v = t.f;
-  for (int j = 0; j < N; ++j) r.g[j] = t.d1 * a.g[j];
+  for (int j = 0; j < N; ++j) r.g[j] = t.d1 * g[j];
   int row = 0;  // sym_index(j, j, N)
   for (int j = 0; j < N; ++j) {
-    const double c = t.d2 * a.g[j];
-    for (int k = j; k < N; ++k) r.h[row + k - j] = t.d1 * a.h[row + k - j] + c * a.g[k];
+    const double c = t.d2 * g[j];
+    for (int k = j; k < N; ++k) r.h[row + k - j] = t.d1 * h[row + k - j] + c * g[k];
     row += N - j;
   }
   return r;
@@ -316,8 +149,8 @@ SENS_HD constexpr HyperDual<N> chain(const HyperDual<N>& a, const Taylor2& t) {
 //   g_j = fa a.g_j + fb b.g_j,
 //   h_jk = fa a.h_jk + fb b.h_jk + faa a.g_j a.g_k + fab (a.g_j b.g_k + a.g_k b.g_j) + fbb b.g_j b.g_k.
 template <int N>
-SENS_HD constexpr HyperDual<N> chain(const HyperDual<N>& a, const HyperDual<N>& b, const Partials2& p) {
-  HyperDual<N> r;
+SENS_HD constexpr HyperDual<N> HyperDual<N>::chain(const HyperDual& a, const HyperDual& b, const detail::Partials2& p) {
+  HyperDual r;
   r.v = p.f;
   for (int j = 0; j < N; ++j) r.g[j] = p.fa * a.g[j] + p.fb * b.g[j];
   int row = 0;
@@ -333,17 +166,14 @@ SENS_HD constexpr HyperDual<N> chain(const HyperDual<N>& a, const HyperDual<N>& 
   return r;
 }
 
-// True when x has no gradient and no Hessian part (a constant).
 template <int N>
-SENS_HD constexpr bool is_constant(const HyperDual<N>& x) {
+SENS_HD constexpr bool HyperDual<N>::is_constant() const {
   for (int j = 0; j < N; ++j)
-    if (x.g[j] != 0.0) return false;
-  for (int i = 0; i < HyperDual<N>::hess_size; ++i)
-    if (x.h[i] != 0.0) return false;
+    if (g[j] != 0.0) return false;
+  for (int i = 0; i < hess_size; ++i)
+    if (h[i] != 0.0) return false;
   return true;
 }
-
-}  // namespace detail
 
 // ---- arithmetic ----------------------------------------------------------------------------
 
@@ -491,188 +321,6 @@ SENS_HD constexpr HyperDual<N> operator/(double s, const HyperDual<N>& b) {
     row += N - j;
   }
   return q;
-}
-
-// ---- comparisons: on the value part only ---------------------------------------------------
-
-template <int N>
-SENS_HD constexpr bool operator<(const HyperDual<N>& a, const HyperDual<N>& b) {
-  return a.v < b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator>(const HyperDual<N>& a, const HyperDual<N>& b) {
-  return a.v > b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator<=(const HyperDual<N>& a, const HyperDual<N>& b) {
-  return a.v <= b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator>=(const HyperDual<N>& a, const HyperDual<N>& b) {
-  return a.v >= b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator==(const HyperDual<N>& a, const HyperDual<N>& b) {
-  return a.v == b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator!=(const HyperDual<N>& a, const HyperDual<N>& b) {
-  return a.v != b.v;
-}
-
-template <int N>
-SENS_HD constexpr bool operator<(const HyperDual<N>& a, double s) {
-  return a.v < s;
-}
-template <int N>
-SENS_HD constexpr bool operator>(const HyperDual<N>& a, double s) {
-  return a.v > s;
-}
-template <int N>
-SENS_HD constexpr bool operator<=(const HyperDual<N>& a, double s) {
-  return a.v <= s;
-}
-template <int N>
-SENS_HD constexpr bool operator>=(const HyperDual<N>& a, double s) {
-  return a.v >= s;
-}
-template <int N>
-SENS_HD constexpr bool operator==(const HyperDual<N>& a, double s) {
-  return a.v == s;
-}
-template <int N>
-SENS_HD constexpr bool operator!=(const HyperDual<N>& a, double s) {
-  return a.v != s;
-}
-
-template <int N>
-SENS_HD constexpr bool operator<(double s, const HyperDual<N>& b) {
-  return s < b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator>(double s, const HyperDual<N>& b) {
-  return s > b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator<=(double s, const HyperDual<N>& b) {
-  return s <= b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator>=(double s, const HyperDual<N>& b) {
-  return s >= b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator==(double s, const HyperDual<N>& b) {
-  return s == b.v;
-}
-template <int N>
-SENS_HD constexpr bool operator!=(double s, const HyperDual<N>& b) {
-  return s != b.v;
-}
-
-// ---- elementary functions: the chain rule on the coefficients of detail::taylor_* -----------
-
-template <int N>
-SENS_HD inline HyperDual<N> sqrt(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_sqrt(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> cbrt(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_cbrt(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> exp(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_exp(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> log(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_log(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> sin(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_sin(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> cos(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_cos(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> tan(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_tan(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> asin(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_asin(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> acos(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_acos(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> atan(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_atan(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> sinh(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_sinh(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> cosh(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_cosh(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> tanh(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_tanh(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> abs(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_abs(a.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> fabs(const HyperDual<N>& a) {
-  return detail::chain(a, detail::taylor_abs(a.v));
-}
-
-template <int N>
-SENS_HD inline HyperDual<N> atan2(const HyperDual<N>& y, const HyperDual<N>& x) {
-  return detail::chain(y, x, detail::partials_atan2(y.v, x.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> atan2(const HyperDual<N>& y, double x) {
-  return detail::chain(y, detail::in_first(detail::partials_atan2(y.v, x)));
-}
-template <int N>
-SENS_HD inline HyperDual<N> atan2(double y, const HyperDual<N>& x) {
-  return detail::chain(x, detail::in_second(detail::partials_atan2(y, x.v)));
-}
-
-template <int N>
-SENS_HD inline HyperDual<N> hypot(const HyperDual<N>& a, const HyperDual<N>& b) {
-  return detail::chain(a, b, detail::partials_hypot(a.v, b.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> hypot(const HyperDual<N>& a, double b) {
-  return detail::chain(a, detail::in_first(detail::partials_hypot(a.v, b)));
-}
-template <int N>
-SENS_HD inline HyperDual<N> hypot(double a, const HyperDual<N>& b) {
-  return detail::chain(b, detail::in_second(detail::partials_hypot(a, b.v)));
-}
-
-// pow: the cases are listed above detail::taylor_pow_of_base.
-template <int N>
-SENS_HD inline HyperDual<N> pow(const HyperDual<N>& a, double p) {
-  return detail::chain(a, detail::taylor_pow_of_base(a.v, p));
-}
-template <int N>
-SENS_HD inline HyperDual<N> pow(double b, const HyperDual<N>& x) {
-  return detail::chain(x, detail::taylor_pow_of_exponent(b, x.v));
-}
-template <int N>
-SENS_HD inline HyperDual<N> pow(const HyperDual<N>& a, const HyperDual<N>& x) {
-  if (detail::is_constant(x)) return pow(a, x.v);              // case 5
-  if (detail::is_constant(a)) return pow(a.v, x);              // case 6
-  return detail::chain(a, x, detail::partials_pow(a.v, x.v));  // case 7
 }
 
 // True when the value, the gradient and the Hessian are all finite.

@@ -12,9 +12,11 @@
 // df/dx_j in e1, df/dx_k in e2 and d2f/dx_j dx_k in e12 (seed Eq. 30-32), exactly. One
 // evaluation yields one Hessian entry; HyperDual<N> yields all of them at once.
 //
-// Every function uses the second-order Taylor coefficients of hyper_dual.hpp (detail::taylor_*,
-// each headed there by its expansion), so both second-order types share one source of maths. As
-// for Dual, the value part is bit-identical to the plain-double computation.
+// The comparisons and the elementary functions are those of derivative_scalar.hpp, shared with
+// Dual and HyperDual: each function is given there by its Taylor coefficients (detail::taylor_*,
+// each headed by its expansion), which HyperPair applies through its chain rule, the members
+// chain() below; so all derivative types share one source of maths. As for Dual, the value part
+// is bit-identical to the plain-double computation.
 //
 // Host, nvcc device code and NVRTC all compile this header.
 #pragma once
@@ -24,6 +26,8 @@
 SENS_BEGIN_NAMESPACE
 
 struct HyperPair {
+  static constexpr int order = 2;  // highest derivative order carried
+
   double v;    // value
   double e1;   // eps1 part: derivative along the first seed
   double e2;   // eps2 part: derivative along the second seed
@@ -78,30 +82,40 @@ struct HyperPair {
   }
   SENS_HD constexpr HyperPair& operator*=(double s);
   SENS_HD constexpr HyperPair& operator/=(double s);
+
+  // The chain rules through which derivative_scalar.hpp's elementary functions act on a
+  // HyperPair (defined below): f(*this) for a one-argument f with Taylor coefficients t, and
+  // f(a, b) for a two-argument f with partials p.
+  SENS_HD constexpr HyperPair chain(const detail::Taylor2& t) const;
+  SENS_HD static constexpr HyperPair chain(const HyperPair& a, const HyperPair& b, const detail::Partials2& p);
+
+  // True when only the value part is nonzero (a constant).
+  SENS_HD constexpr bool is_constant() const { return e1 == 0.0 && e2 == 0.0 && e12 == 0.0; }
 };
+
+namespace detail {
+template <>
+struct IsDerivativeScalar<HyperPair> {
+  static constexpr bool value = true;
+};
+}  // namespace detail
 
 SENS_HD constexpr double value(const HyperPair& x) { return x.v; }
 
-namespace detail {
-
 // f(a + b eps1 + c eps2 + d eps1 eps2) = f + f' b eps1 + f' c eps2 + (f' d + f'' b c) eps1 eps2
-SENS_HD constexpr HyperPair chain(const HyperPair& a, const Taylor2& t) {
-  return HyperPair(t.f, t.d1 * a.e1, t.d1 * a.e2, t.d1 * a.e12 + t.d2 * a.e1 * a.e2);
+SENS_HD constexpr HyperPair HyperPair::chain(const detail::Taylor2& t) const {
+  return HyperPair(t.f, t.d1 * e1, t.d1 * e2, t.d1 * e12 + t.d2 * e1 * e2);
 }
 
 // The two-argument version: e12 = fa a.e12 + fb b.e12 + faa a.e1 a.e2
 //                                  + fab (a.e1 b.e2 + a.e2 b.e1) + fbb b.e1 b.e2.
-SENS_HD constexpr HyperPair chain(const HyperPair& a, const HyperPair& b, const Partials2& p) {
+SENS_HD constexpr HyperPair HyperPair::chain(const HyperPair& a, const HyperPair& b, const detail::Partials2& p) {
   // Grouped exactly as HyperDual's two-argument chain rule (same roundings).
   const double ca = p.faa * a.e1 + p.fab * b.e1;
   const double cb = p.fab * a.e1 + p.fbb * b.e1;
   return HyperPair(p.f, p.fa * a.e1 + p.fb * b.e1, p.fa * a.e2 + p.fb * b.e2,
                    p.fa * a.e12 + p.fb * b.e12 + ca * a.e2 + cb * b.e2);
 }
-
-SENS_HD constexpr bool is_constant(const HyperPair& x) { return x.e1 == 0.0 && x.e2 == 0.0 && x.e12 == 0.0; }
-
-}  // namespace detail
 
 // ---- arithmetic ----------------------------------------------------------------------------
 
@@ -163,80 +177,6 @@ SENS_HD constexpr HyperPair& HyperPair::operator*=(const HyperPair& b) { return 
 SENS_HD constexpr HyperPair& HyperPair::operator/=(const HyperPair& b) { return *this = *this / b; }
 SENS_HD constexpr HyperPair& HyperPair::operator*=(double s) { return *this = *this * s; }
 SENS_HD constexpr HyperPair& HyperPair::operator/=(double s) { return *this = *this / s; }
-
-// ---- comparisons: on the value part only ---------------------------------------------------
-
-SENS_HD constexpr bool operator<(const HyperPair& a, const HyperPair& b) { return a.v < b.v; }
-SENS_HD constexpr bool operator>(const HyperPair& a, const HyperPair& b) { return a.v > b.v; }
-SENS_HD constexpr bool operator<=(const HyperPair& a, const HyperPair& b) { return a.v <= b.v; }
-SENS_HD constexpr bool operator>=(const HyperPair& a, const HyperPair& b) { return a.v >= b.v; }
-SENS_HD constexpr bool operator==(const HyperPair& a, const HyperPair& b) { return a.v == b.v; }
-SENS_HD constexpr bool operator!=(const HyperPair& a, const HyperPair& b) { return a.v != b.v; }
-
-SENS_HD constexpr bool operator<(const HyperPair& a, double s) { return a.v < s; }
-SENS_HD constexpr bool operator>(const HyperPair& a, double s) { return a.v > s; }
-SENS_HD constexpr bool operator<=(const HyperPair& a, double s) { return a.v <= s; }
-SENS_HD constexpr bool operator>=(const HyperPair& a, double s) { return a.v >= s; }
-SENS_HD constexpr bool operator==(const HyperPair& a, double s) { return a.v == s; }
-SENS_HD constexpr bool operator!=(const HyperPair& a, double s) { return a.v != s; }
-
-SENS_HD constexpr bool operator<(double s, const HyperPair& b) { return s < b.v; }
-SENS_HD constexpr bool operator>(double s, const HyperPair& b) { return s > b.v; }
-SENS_HD constexpr bool operator<=(double s, const HyperPair& b) { return s <= b.v; }
-SENS_HD constexpr bool operator>=(double s, const HyperPair& b) { return s >= b.v; }
-SENS_HD constexpr bool operator==(double s, const HyperPair& b) { return s == b.v; }
-SENS_HD constexpr bool operator!=(double s, const HyperPair& b) { return s != b.v; }
-
-// ---- elementary functions: the chain rule on the coefficients of detail::taylor_* -----------
-
-SENS_HD inline HyperPair sqrt(const HyperPair& a) { return detail::chain(a, detail::taylor_sqrt(a.v)); }
-SENS_HD inline HyperPair cbrt(const HyperPair& a) { return detail::chain(a, detail::taylor_cbrt(a.v)); }
-SENS_HD inline HyperPair exp(const HyperPair& a) { return detail::chain(a, detail::taylor_exp(a.v)); }
-SENS_HD inline HyperPair log(const HyperPair& a) { return detail::chain(a, detail::taylor_log(a.v)); }
-SENS_HD inline HyperPair sin(const HyperPair& a) { return detail::chain(a, detail::taylor_sin(a.v)); }
-SENS_HD inline HyperPair cos(const HyperPair& a) { return detail::chain(a, detail::taylor_cos(a.v)); }
-SENS_HD inline HyperPair tan(const HyperPair& a) { return detail::chain(a, detail::taylor_tan(a.v)); }
-SENS_HD inline HyperPair asin(const HyperPair& a) { return detail::chain(a, detail::taylor_asin(a.v)); }
-SENS_HD inline HyperPair acos(const HyperPair& a) { return detail::chain(a, detail::taylor_acos(a.v)); }
-SENS_HD inline HyperPair atan(const HyperPair& a) { return detail::chain(a, detail::taylor_atan(a.v)); }
-SENS_HD inline HyperPair sinh(const HyperPair& a) { return detail::chain(a, detail::taylor_sinh(a.v)); }
-SENS_HD inline HyperPair cosh(const HyperPair& a) { return detail::chain(a, detail::taylor_cosh(a.v)); }
-SENS_HD inline HyperPair tanh(const HyperPair& a) { return detail::chain(a, detail::taylor_tanh(a.v)); }
-SENS_HD inline HyperPair abs(const HyperPair& a) { return detail::chain(a, detail::taylor_abs(a.v)); }
-SENS_HD inline HyperPair fabs(const HyperPair& a) { return detail::chain(a, detail::taylor_abs(a.v)); }
-
-SENS_HD inline HyperPair atan2(const HyperPair& y, const HyperPair& x) {
-  return detail::chain(y, x, detail::partials_atan2(y.v, x.v));
-}
-SENS_HD inline HyperPair atan2(const HyperPair& y, double x) {
-  return detail::chain(y, detail::in_first(detail::partials_atan2(y.v, x)));
-}
-SENS_HD inline HyperPair atan2(double y, const HyperPair& x) {
-  return detail::chain(x, detail::in_second(detail::partials_atan2(y, x.v)));
-}
-
-SENS_HD inline HyperPair hypot(const HyperPair& a, const HyperPair& b) {
-  return detail::chain(a, b, detail::partials_hypot(a.v, b.v));
-}
-SENS_HD inline HyperPair hypot(const HyperPair& a, double b) {
-  return detail::chain(a, detail::in_first(detail::partials_hypot(a.v, b)));
-}
-SENS_HD inline HyperPair hypot(double a, const HyperPair& b) {
-  return detail::chain(b, detail::in_second(detail::partials_hypot(a, b.v)));
-}
-
-// pow: the cases are listed in hyper_dual.hpp above detail::taylor_pow_of_base.
-SENS_HD inline HyperPair pow(const HyperPair& a, double p) {
-  return detail::chain(a, detail::taylor_pow_of_base(a.v, p));
-}
-SENS_HD inline HyperPair pow(double b, const HyperPair& x) {
-  return detail::chain(x, detail::taylor_pow_of_exponent(b, x.v));
-}
-SENS_HD inline HyperPair pow(const HyperPair& a, const HyperPair& x) {
-  if (detail::is_constant(x)) return pow(a, x.v);              // case 5
-  if (detail::is_constant(a)) return pow(a.v, x);              // case 6
-  return detail::chain(a, x, detail::partials_pow(a.v, x.v));  // case 7
-}
 
 // True when all four parts are finite.
 SENS_HD inline bool isfinite(const HyperPair& x) {
