@@ -3,6 +3,7 @@
 add_library(sens_cli_commands STATIC
   sens/batch_input.cpp
   sens/cli_input.cpp
+  sens/gnuplot.cpp
   sens/list_command.cpp
   sens/output_file.cpp
   sens/propagate_command.cpp

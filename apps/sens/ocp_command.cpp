@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "gnuplot.hpp"
 #include "ocp_json.hpp"
 #include "ocp_plots.hpp"
 #include "output_file.hpp"
@@ -105,7 +106,7 @@ int run_ocp_command(const sens::Registry& registry, const OcpCommand& cmd) {
   const ocp::OcpProblem problem = ocp::make_problem(registry, cmd.problem, run.heating_limit);
   ocp::check_memory(problem, cmd.nodes, opt);  // before reading anything large
   const bool plots = !cmd.plots.empty();
-  const std::string gnuplot = plots ? find_gnuplot() : std::string();
+  const std::string gnuplot = plots ? find_gnuplot("--plots") : std::string();
   const auto plots_target = plots ? out.declare_folder("--plots", cmd.plots, plot_files(problem)) : 0;
   ocp::OcpSolution coarse;
   if (!cmd.warm_start.empty()) {

@@ -1,23 +1,13 @@
 #include "ocp_plots.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <sens/error.hpp>
 #include <sstream>
 
-#include "run_control.hpp"
-
-extern char** environ;
+#include "gnuplot.hpp"
 
 namespace sens::cli {
 
@@ -34,13 +24,6 @@ struct Layout {
   [[nodiscard]] int output(int o) const { return 2 + ns + nc + o; }
   [[nodiscard]] int discrepancy(int k) const { return 2 + ns + nc + no + k; }
 };
-
-// A gnuplot single-quoted string.
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
 
 // "phi [rad]" -> the column in degrees and the label "phi [deg]".
 std::pair<std::string, std::string> axis(const std::string& name, int column) {
@@ -99,23 +82,25 @@ std::string script(const std::string& title, const OcpRun& run, const ocp::OcpPr
   const Layout c{s.state_dim, s.control_dim, dyn.output_dim()};
   const int cols = c.ns > 4 ? 3 : 2;
   const std::string xlabel =
-      "set xlabel " + quoted(time_label(run)) + fmt::format("\nset xrange [{}:{}]\n", s.t0, s.tf);
+      "set xlabel " + gnuplot_quoted(time_label(run)) + fmt::format("\nset xrange [{}:{}]\n", s.t0, s.tf);
   std::ostringstream g;
   g << "set terminal pngcairo size 1400,900 noenhanced\nset grid\nset key off\n";
   // One panel: the interpolant as a line, the nodes as points, `extra` (more curves) after them.
   auto panel = [&](const std::string& label, const std::string& col, const std::string& extra) {
-    g << "set title " << quoted(label) << "\nset ylabel " << quoted(label) << "\nplot 'interpolant.dat' u 1:" << col
-      << " w l lw 2, 'nodes.dat' u 1:" << col << " w p pt 7 ps 0.6" << extra << "\n";
+    g << "set title " << gnuplot_quoted(label) << "\nset ylabel " << gnuplot_quoted(label)
+      << "\nplot 'interpolant.dat' u 1:" << col << " w l lw 2, 'nodes.dat' u 1:" << col << " w p pt 7 ps 0.6" << extra
+      << "\n";
   };
   g << "set output 'states.png'\nset multiplot layout " << (c.ns + cols - 1) / cols << "," << cols << " title "
-    << quoted(title + ": states (points: nodes, lines: interpolant)") << "\n"
+    << gnuplot_quoted(title + ": states (points: nodes, lines: interpolant)") << "\n"
     << xlabel;
   for (int k = 0; k < c.ns; ++k) {
     const auto [col, label] = axis(name_of(p.state_names, k, "x"), c.state(k));
     panel(label, col, "");
   }
   g << "unset multiplot\n";
-  g << "set output 'controls.png'\nset multiplot layout 1," << c.nc << " title " << quoted(title + ": controls") << "\n"
+  g << "set output 'controls.png'\nset multiplot layout 1," << c.nc << " title " << gnuplot_quoted(title + ": controls")
+    << "\n"
     << xlabel;
   for (int k = 0; k < c.nc; ++k) {
     const auto [col, label] = axis(name_of(p.control_names, k, "u"), c.control(k));
@@ -125,18 +110,18 @@ std::string script(const std::string& title, const OcpRun& run, const ocp::OcpPr
   // The discrepancy spans many decades: a log scale, without the exact zero at t0.
   g << "set output 'discrepancy.png'\nset logscale y\nset format y '%.0e'\nset multiplot layout "
     << (c.ns + cols - 1) / cols << "," << cols << " title "
-    << quoted(title + ": |propagated - optimised| at the nodes (RK8(7)13M)") << "\n"
+    << gnuplot_quoted(title + ": |propagated - optimised| at the nodes (RK8(7)13M)") << "\n"
     << xlabel;
   for (int k = 0; k < c.ns; ++k) {
     const auto [col, label] = axis(name_of(p.state_names, k, "x"), c.discrepancy(k));
     const std::string value = col.front() == '(' ? col : "$" + col;
-    g << "set title " << quoted(label) << "\nset ylabel " << quoted("|error| of " + label) << "\nplot 'nodes.dat' u 1:("
-      << value << " > 0 ? " << value << " : 1/0) w lp pt 7 ps 0.5\n";
+    g << "set title " << gnuplot_quoted(label) << "\nset ylabel " << gnuplot_quoted("|error| of " + label)
+      << "\nplot 'nodes.dat' u 1:(" << value << " > 0 ? " << value << " : 1/0) w lp pt 7 ps 0.5\n";
   }
   g << "unset multiplot\nunset logscale y\nset format y '% h'\n";
   if (c.no > 0) {
     g << "set output 'outputs.png'\nset multiplot layout 1," << c.no << " title "
-      << quoted(title + ": model outputs (dashed: the path constraint's limit)") << "\n"
+      << gnuplot_quoted(title + ": model outputs (dashed: the path constraint's limit)") << "\n"
       << xlabel;
     for (int o = 0; o < c.no; ++o) {
       const std::string label = output_label(dyn.output_names()[static_cast<std::size_t>(o)]);
@@ -152,25 +137,16 @@ std::string script(const std::string& title, const OcpRun& run, const ocp::OcpPr
   }
   g << "set output 'ground_track.png'\nunset xlabel\nset autoscale x\n";
   if (c.ns == 6) {  // the shuttle: longitude / latitude in degrees
-    g << "set title " << quoted(title + ": ground track")
+    g << "set title " << gnuplot_quoted(title + ": ground track")
       << "\nset xlabel 'longitude [deg]'\nset ylabel 'latitude [deg]'\nplot 'interpolant.dat' u "
          "($3*180/pi):($4*180/pi) "
          "w l lw 2\n";
   } else {  // orbit raising: the spiral in the orbital plane
-    g << "set title " << quoted(title + ": trajectory")
+    g << "set title " << gnuplot_quoted(title + ": trajectory")
       << "\nset size ratio -1\nset xlabel 'x'\nset ylabel 'y'\nplot 'interpolant.dat' u ($2*cos($3)):($2*sin($3)) w l "
          "lw 2\n";
   }
   return g.str();
-}
-
-// The first line of gnuplot's messages, for the error.
-std::string first_line(const fs::path& log) {
-  std::ifstream in(log);
-  std::string line;
-  while (std::getline(in, line))
-    if (line.find_first_not_of(" \t") != std::string::npos) return line;
-  return "no message";
 }
 
 }  // namespace
@@ -182,21 +158,6 @@ std::vector<std::string> plot_files(const ocp::OcpProblem& problem) {
   return files;
 }
 
-std::string find_gnuplot() {
-  const char* env = std::getenv("PATH");
-  const std::string path = env ? env : "/usr/local/bin:/usr/bin:/bin";
-  for (std::size_t s = 0;;) {
-    const auto colon = path.find(':', s);
-    const std::string dir = path.substr(s, colon == std::string::npos ? std::string::npos : colon - s);
-    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / "gnuplot";
-    std::error_code ec;
-    if (fs::is_regular_file(candidate, ec) && access(candidate.c_str(), X_OK) == 0) return candidate.string();
-    if (colon == std::string::npos) break;
-    s = colon + 1;
-  }
-  throw Error(ErrorKind::unsupported, "--plots needs gnuplot, which is not on PATH (Debian: apt-get install gnuplot)");
-}
-
 void make_plots(OutputSet& out, OutputSet::Handle folder, const std::string& gnuplot, const std::string& title,
                 const OcpRun& run, const ocp::OcpProblem& p, const ocp::OcpSolution& s, const ocp::Discrepancy& d) {
   const fs::path dir = out.staging_folder(folder);
@@ -206,31 +167,7 @@ void make_plots(OutputSet& out, OutputSet::Handle folder, const std::string& gnu
   write_new_file(dir / "plots.gp", script(title, run, p, s));
 
   // gnuplot plots.gp, in the staging folder, its messages in gnuplot.log: no shell.
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "gnuplot.log", O_WRONLY | O_CREAT | O_EXCL, 0666);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::string arg0 = "gnuplot", arg1 = "plots.gp";
-  char* argv[] = {arg0.data(), arg1.data(), nullptr};
-  pid_t pid = 0;
-  const int err = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (err != 0)
-    throw Error(ErrorKind::unsupported, fmt::format("--plots: cannot run {}: {}", gnuplot, std::strerror(err)));
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR)
-      throw Error(ErrorKind::unsupported, fmt::format("--plots: waiting for gnuplot: {}", std::strerror(errno)));
-  }
-  check_interrupted("while gnuplot was drawing");
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    const std::string how = WIFEXITED(status) ? fmt::format("exit status {}", WEXITSTATUS(status))
-                                              : fmt::format("killed by signal {}", WTERMSIG(status));
-    throw Error(ErrorKind::unsupported,
-                fmt::format("--plots: gnuplot failed ({}): {}", how, first_line(dir / "gnuplot.log")));
-  }
+  run_gnuplot(gnuplot, dir, "plots.gp", "--plots");
   for (const auto& f : plot_files(p)) {
     std::error_code ec;
     if (!fs::is_regular_file(dir / f, ec))

@@ -24,10 +24,7 @@ namespace sens::cli {
 // The files make_plots() writes into DIR for this problem.
 [[nodiscard]] std::vector<std::string> plot_files(const ocp::OcpProblem& problem);
 
-// The gnuplot executable on PATH, or an Error saying that --plots needs it (checked before the
-// work).
-[[nodiscard]] std::string find_gnuplot();
-
+// `gnuplot` is the executable, from find_gnuplot("--plots") (gnuplot.hpp).
 void make_plots(OutputSet& out, OutputSet::Handle folder, const std::string& gnuplot, const std::string& title,
                 const OcpRun& run, const ocp::OcpProblem& problem, const ocp::OcpSolution& sol,
                 const ocp::Discrepancy& disc);

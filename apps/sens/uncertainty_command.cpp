@@ -1,10 +1,6 @@
 #include "uncertainty_command.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -25,11 +21,10 @@
 
 #include "batch_input.hpp"
 #include "cli_input.hpp"
+#include "gnuplot.hpp"
 #include "output_file.hpp"
 #include "result_format.hpp"
 #include "run_control.hpp"
-
-extern char** environ;
 
 namespace sens::cli {
 
@@ -196,21 +191,6 @@ std::string ellipse_data(const Gaussian& g, const Plane& plane, const Eigen::Vec
   return out;
 }
 
-std::string find_gnuplot() {
-  const char* env = std::getenv("PATH");
-  const std::string path = env ? env : "/usr/local/bin:/usr/bin:/bin";
-  for (std::size_t s = 0;;) {
-    const auto colon = path.find(':', s);
-    const std::string dir = path.substr(s, colon == std::string::npos ? std::string::npos : colon - s);
-    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / "gnuplot";
-    std::error_code ec;
-    if (fs::is_regular_file(candidate, ec) && access(candidate.c_str(), X_OK) == 0) return candidate.string();
-    if (colon == std::string::npos) break;
-    s = colon + 1;
-  }
-  throw Error(ErrorKind::unsupported, "--plot needs gnuplot, which is not on PATH (Debian: apt-get install gnuplot)");
-}
-
 // A private folder removed with its files at the end of the scope.
 class ScratchFolder {
  public:
@@ -250,17 +230,12 @@ std::string draw_plot(const std::string& gnuplot, const std::string& title, cons
   if (u.samples > 1) write_new_file(dir.path() / "mc.dat", ellipse_data(u.monte_carlo, plane, origin));
   std::string g = "set terminal pngcairo size 1200,900 noenhanced\nset output 'plot.png'\nset grid\n";
   g += "set key outside bottom center horizontal\n";
-  auto quoted = [](const std::string& s) {
-    std::string q = "'";
-    for (char ch : s) q += ch == '\'' ? std::string("''") : std::string(1, ch);
-    return q + "'";
-  };
-  g += "set title " + quoted(title) + "\n";
-  g += "set xlabel " + quoted(plane.x_label) + "\nset ylabel " + quoted(plane.y_label) + "\n";
+  g += "set title " + gnuplot_quoted(title) + "\n";
+  g += "set xlabel " + gnuplot_quoted(plane.x_label) + "\nset ylabel " + gnuplot_quoted(plane.y_label) + "\n";
   std::vector<std::string> curves;
   if (!u.samples_xf.empty())
     curves.push_back(fmt::format("'cloud.dat' w p pt 7 ps 0.15 lc rgb '#7090c0' t {}",
-                                 quoted(fmt::format("Monte Carlo samples ({})", u.samples))));
+                                 gnuplot_quoted(fmt::format("Monte Carlo samples ({})", u.samples))));
   curves.emplace_back("'first.dat' w l lw 2 lc rgb '#d03030' t '1st order 3-sigma (STM)'");
   if (have_second) curves.emplace_back("'second.dat' w l lw 2 lc rgb '#208020' t '2nd order 3-sigma (STT)'");
   if (u.samples > 1) curves.emplace_back("'mc.dat' w l lw 2 dt 2 lc rgb 'black' t 'sample covariance 3-sigma'");
@@ -269,31 +244,7 @@ std::string draw_plot(const std::string& gnuplot, const std::string& title, cons
   g += "\n";
   write_new_file(dir.path() / "plot.gp", g);
 
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addchdir_np(&actions, dir.path().c_str());
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "gnuplot.log", O_WRONLY | O_CREAT | O_EXCL, 0666);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::string arg0 = "gnuplot", arg1 = "plot.gp";
-  char* argv[] = {arg0.data(), arg1.data(), nullptr};
-  pid_t pid = 0;
-  const int err = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (err != 0)
-    throw Error(ErrorKind::unsupported, fmt::format("--plot: cannot run {}: {}", gnuplot, std::strerror(err)));
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR)
-      throw Error(ErrorKind::unsupported, fmt::format("--plot: waiting for gnuplot: {}", std::strerror(errno)));
-  }
-  check_interrupted("while gnuplot was drawing");
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::ifstream log(dir.path() / "gnuplot.log");
-    std::string line;
-    std::getline(log, line);
-    throw Error(ErrorKind::unsupported, fmt::format("--plot: gnuplot failed: {}", line));
-  }
+  run_gnuplot(gnuplot, dir.path(), "plot.gp", "--plot");
   std::ifstream png(dir.path() / "plot.png", std::ios::binary);
   if (!png) throw Error(ErrorKind::unsupported, "--plot: gnuplot did not write the PNG");
   return {std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>()};
@@ -340,7 +291,7 @@ int run_uncertainty_command(const Registry& reg, const UncertaintyCommand& cmd) 
   const auto json_target = json ? out.declare_file("--json", cmd.json) : 0;
   const bool plot = !cmd.plot.empty();
   const auto plot_target = plot ? out.declare_file("--plot", cmd.plot) : 0;
-  const std::string gnuplot = plot ? find_gnuplot() : std::string();
+  const std::string gnuplot = plot ? find_gnuplot("--plot") : std::string();
 
   const auto d = reg.load_model(model_path.string());
   const auto b = reg.load_backend(backend_path.string());
