@@ -114,10 +114,6 @@ def elements_to_cartesian(a, e, i, raan, argp, nu, *, mu, degrees=True) -> np.nd
     return np.array(_sens.elements_to_cartesian(*vals, _checks.real_scalar("mu", mu), bool(degrees)))
 
 
-def _state_note(m: Model) -> str:
-    return f" (the state of model '{m.name}': {', '.join(m.state_names)})"
-
-
 def propagate(
     model,
     backend,
@@ -154,21 +150,14 @@ def propagate(
     while it runs; Ctrl-C stops it."""
     m = _checks.model(model)
     b = _checks.backend(backend)
-    x = _checks.real_array("x0", x0, (m.state_dim,), _state_note(m))
+    x = _checks.real_array("x0", x0, (m.state_dim,), _checks.state_note(m))
     d = _sens.propagate(
         m,
         b,
         x,
-        _checks.real_scalar("t0", t0),
-        _checks.real_scalar("tof", tof),
-        _checks.order(order),
-        _checks.real_scalar("rtol", rtol),
-        _checks.real_scalar("atol", atol),
-        None if max_steps is None else _checks.integer("max_steps", max_steps, 1),
-        _checks.params(m, params),
-        _checks.controls(m, controls),
+        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls),
         _checks.wrt(wrt),
-        None if times is None else _checks.real_array("times", times, (None,)),
+        _checks.times(times),
         _checks.options(options),
         bool(record_mesh),
     )
@@ -216,22 +205,15 @@ def propagate_batch(
     is that row's status and message and does not stop the others."""
     m = _checks.model(model)
     b = _checks.backend(backend)
-    x = _checks.real_array("X0", X0, (None, m.state_dim), _state_note(m))
+    x = _checks.real_array("X0", X0, (None, m.state_dim), _checks.state_note(m))
     rows = x.shape[0]
     d = _sens.propagate_batch(
         m,
         b,
         x,
-        _checks.per_row("t0", t0, rows),
-        _checks.per_row("tof", tof, rows),
-        _checks.order(order),
-        _checks.real_scalar("rtol", rtol),
-        _checks.real_scalar("atol", atol),
-        None if max_steps is None else _checks.integer("max_steps", max_steps, 1),
-        _checks.params(m, params, rows),
-        _checks.controls(m, controls, rows),
+        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls, rows),
         _checks.wrt(wrt),
-        None if times is None else _checks.real_array("times", times, (None,)),
+        _checks.times(times),
         _checks.options(options),
         _checks.integer("threads", threads, 0),
     )
@@ -279,12 +261,12 @@ def uncertainty(
     m = _checks.model(model)
     b = _checks.backend(backend)
     s = None if sampler is None else _checks.backend(sampler)
-    x = _checks.real_array("x0", x0, (m.state_dim,), _state_note(m))
+    x = _checks.real_array("x0", x0, (m.state_dim,), _checks.state_note(m))
     n = m.state_dim
     p0 = _checks.real_array("covariance", covariance)
     if p0.ndim != 2:  # an n x n of the wrong size is the engine's to refuse, with its message
         raise _checks.refuse(
-            f"covariance must have shape ({n}, {n}){_state_note(m)}, but has shape {_checks._shape_text(p0.shape)}"
+            f"covariance must have shape ({n}, {n}){_checks.state_note(m)}, but has shape {_checks._shape_text(p0.shape)}"
         )
     seed = _checks.integer("seed", seed, 0)
     if seed >= 2**64:
@@ -293,14 +275,7 @@ def uncertainty(
         m,
         b,
         x,
-        _checks.real_scalar("t0", t0),
-        _checks.real_scalar("tof", tof),
-        _checks.order(order),
-        _checks.real_scalar("rtol", rtol),
-        _checks.real_scalar("atol", atol),
-        None if max_steps is None else _checks.integer("max_steps", max_steps, 1),
-        _checks.params(m, params),
-        _checks.controls(m, controls),
+        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls),
         _checks.options(options),
         p0,
         _checks.integer("monte_carlo", monte_carlo, 0),
@@ -337,7 +312,7 @@ def validate(
     {"BACKEND.KEY": VALUE} for one backend. tolerance: the largest accepted max relative
     difference of an exact backend."""
     m = _checks.model(model)
-    x = _checks.real_array("x0", x0, (m.state_dim,), _state_note(m))
+    x = _checks.real_array("x0", x0, (m.state_dim,), _checks.state_note(m))
     tol = _checks.real_scalar("tolerance", tolerance)
     if not tol > 0:
         raise _checks.refuse(f"tolerance must be positive, but {tolerance!r} was given")
@@ -368,14 +343,7 @@ def validate(
         m,
         loaded,
         x,
-        _checks.real_scalar("t0", t0),
-        _checks.real_scalar("tof", tof),
-        _checks.order(order),
-        _checks.real_scalar("rtol", rtol),
-        _checks.real_scalar("atol", atol),
-        None if max_steps is None else _checks.integer("max_steps", max_steps, 1),
-        _checks.params(m, params),
-        _checks.controls(m, controls),
+        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls),
         _checks.options(options),
         tol,
         skip,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numbers
 import os
 from collections.abc import Mapping
+from typing import NamedTuple
 
 import numpy as np
 
@@ -97,27 +98,31 @@ def order(value) -> int:
     return int(value)
 
 
-def model(value) -> _sens.Model:
-    """A loaded model, from a name, a path or a sens.Model."""
-    if isinstance(value, _sens.Model):
+def _plugin(kind: str, cls: type, cls_name: str, load, value):
+    """A loaded plugin of `kind`, from a name, a path or an object of `cls` (sens.`cls_name`)."""
+    if isinstance(value, cls):
         return value
     if isinstance(value, (str, os.PathLike)):
-        return _sens.load_model(os.fspath(value))
+        return load(os.fspath(value))
     raise refuse(
-        f"model must be a plugin name, a path to a .so file or a sens.Model, but a {type(value).__name__} was given"
+        f"{kind} must be a plugin name, a path to a .so file or a sens.{cls_name}, but a {type(value).__name__} "
+        "was given"
     )
+
+
+def model(value) -> _sens.Model:
+    """A loaded model, from a name, a path or a sens.Model."""
+    return _plugin("model", _sens.Model, "Model", _sens.load_model, value)
 
 
 def backend(value) -> _sens.Backend:
     """A loaded backend, from a name, a path or a sens.Backend."""
-    if isinstance(value, _sens.Backend):
-        return value
-    if isinstance(value, (str, os.PathLike)):
-        return _sens.load_backend(os.fspath(value))
-    raise refuse(
-        f"backend must be a plugin name, a path to a .so file or a sens.Backend, but a {type(value).__name__} "
-        "was given"
-    )
+    return _plugin("backend", _sens.Backend, "Backend", _sens.load_backend, value)
+
+
+def state_note(m: _sens.Model) -> str:
+    """What a wrong shape's message adds about a state: the model's state names."""
+    return f" (the state of model '{m.name}': {', '.join(m.state_names)})"
 
 
 def options(value) -> dict[str, str]:
@@ -197,3 +202,41 @@ def controls(m: _sens.Model, value, rows: int | None = None):
         return real_array("controls", a, (rows, dim))
     a = real_array("controls", a, (dim,))
     return a if rows is None else np.tile(a, (rows, 1))
+
+
+def times(value):
+    """Output times: None, or a float64 array of shape (T,)."""
+    return None if value is None else real_array("times", value, (None,))
+
+
+class Problem(NamedTuple):
+    """The checked arguments t0 to controls that every propagation entry point of sens._sens takes,
+    in its order (so that a Problem can be passed as *problem)."""
+
+    t0: float | np.ndarray
+    tof: float | np.ndarray
+    order: int
+    rtol: float
+    atol: float
+    max_steps: int | None
+    params: np.ndarray | None
+    controls: np.ndarray | None
+
+
+def problem(m: _sens.Model, t0, tof, order_value, rtol, atol, max_steps, param_values, control_values, rows=None):
+    """The arguments of one propagation (rows=None) or of a batch of `rows` states, checked in this
+    order; in a batch t0, tof, the parameters and the controls may also be one per row."""
+    if rows is None:
+        t0, tof = real_scalar("t0", t0), real_scalar("tof", tof)
+    else:
+        t0, tof = per_row("t0", t0, rows), per_row("tof", tof, rows)
+    return Problem(
+        t0,
+        tof,
+        order(order_value),
+        real_scalar("rtol", rtol),
+        real_scalar("atol", atol),
+        None if max_steps is None else integer("max_steps", max_steps, 1),
+        params(m, param_values, rows),
+        controls(m, control_values, rows),
+    )

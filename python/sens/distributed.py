@@ -104,27 +104,24 @@ def propagate_batch(
     else), naming its rows."""
     m = _checks.model(model)
     b = _checks.backend(backend)
-    x = _checks.real_array("X0", X0, (None, m.state_dim), f" (the state of model '{m.name}')")
+    x = _checks.real_array("X0", X0, (None, m.state_dim), _checks.state_note(m))
     rows = x.shape[0]
-    t0s = _checks.per_row("t0", t0, rows)
-    tofs = _checks.per_row("tof", tof, rows)
-    p = _checks.params(m, params, rows)
-    u = _checks.controls(m, controls, rows)
+    pr = _checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls, rows)
+    t0s, tofs, p, u = pr.t0, pr.tof, pr.params, pr.controls
     kwargs = dict(
-        order=_checks.order(order),
-        rtol=_checks.real_scalar("rtol", rtol),
-        atol=_checks.real_scalar("atol", atol),
+        order=pr.order,
+        rtol=pr.rtol,
+        atol=pr.atol,
         wrt=_checks.wrt(wrt),
-        times=None if times is None else _checks.real_array("times", times, (None,)),
+        times=_checks.times(times),
         options=_checks.options(options),
-        max_steps=None if max_steps is None else _checks.integer("max_steps", max_steps, 1),
+        max_steps=pr.max_steps,
         threads=_checks.integer("threads", threads, 0),
     )
     size = _default_chunk(client, rows) if chunk is None else _checks.integer("chunk", chunk, 1)
     retries = _checks.integer("retries", retries, 0)
     # The engine's checks of every row here, so that a bad row is named by its index in X0.
-    _sens.check_batch(m, b, x, t0s, tofs, kwargs["order"], kwargs["rtol"], kwargs["atol"], kwargs["max_steps"], p, u,
-                      kwargs["wrt"], kwargs["times"], kwargs["options"])
+    _sens.check_batch(m, b, x, *pr, kwargs["wrt"], kwargs["times"], kwargs["options"])
     if rows == 0:
         return _run_chunk(_spec(m), _spec(b), x, t0s, tofs, p, u, kwargs)
 
