@@ -72,25 +72,29 @@ std::vector<std::string> names(int count, const std::function<std::string(int)>&
   return out;
 }
 
+// What the plugin file `path` declares, refused unless it is a plugin of `kind`.
+PluginInfo inspect_plugin_of_kind(const std::filesystem::path& path, PluginKind kind) {
+  PluginInfo info = inspect_plugin(path);
+  if (info.kind != kind) {
+    throw Error(ErrorKind::plugin,
+                "'" + path.string() + "' is a " + to_string(info.kind) + " plugin, not a " + to_string(kind));
+  }
+  return info;
+}
+
 }  // namespace
 
 LoadedModel load_model(const std::string& name_or_path) {
   const Registry reg;
   const auto path = reg.resolve(PluginKind::model, name_or_path);
-  PluginInfo info = inspect_plugin(path);
-  if (info.kind != PluginKind::model) {
-    throw Error(ErrorKind::plugin, "'" + path.string() + "' is a " + to_string(info.kind) + " plugin, not a model");
-  }
+  PluginInfo info = inspect_plugin_of_kind(path, PluginKind::model);
   return {reg.load_model(path.string()), spec_of(name_or_path), std::move(info)};
 }
 
 LoadedBackend load_backend(const std::string& name_or_path) {
   const Registry reg;
   const auto path = reg.resolve(PluginKind::backend, name_or_path);
-  PluginInfo info = inspect_plugin(path);
-  if (info.kind != PluginKind::backend) {
-    throw Error(ErrorKind::plugin, "'" + path.string() + "' is a " + to_string(info.kind) + " plugin, not a backend");
-  }
+  PluginInfo info = inspect_plugin_of_kind(path, PluginKind::backend);
   return {reg.load_backend(path.string()), spec_of(name_or_path), std::move(info)};
 }
 
