@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <sens/backend.hpp>
 #include <sens/backends/complex_step.hpp>
@@ -34,6 +35,15 @@ using namespace sens::test;
 
 constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
 constexpr double inf_v = std::numeric_limits<double>::infinity();
+
+// A new backend of the five linked in, by its plugin name ("complex-step" for the last).
+std::unique_ptr<SensitivityBackend> create_cpu_backend(const std::string& name) {
+  if (name == "variational") return backends::variational::create();
+  if (name == "dual") return backends::dual::create();
+  if (name == "hyperdual") return backends::hyperdual::create();
+  if (name == "finite-difference") return backends::finite_difference::create();
+  return backends::complex_step::create();
+}
 
 // y' = y^2, y(0) = 1: y = 1 / (1 - t) blows up at t = 1.
 struct Blowup : sens_test::GenericModel<1> {
@@ -482,11 +492,7 @@ TEST(EngineMonitor, EveryBackendReportsProgressAndStopsWhenAsked) {
   p.order = 1;
   for (const auto* name : {"variational", "dual", "hyperdual", "finite-difference", "complex-step"}) {
     SCOPED_TRACE(name);
-    const auto b = name == std::string("variational")         ? backends::variational::create()
-                   : name == std::string("dual")              ? backends::dual::create()
-                   : name == std::string("hyperdual")         ? backends::hyperdual::create()
-                   : name == std::string("finite-difference") ? backends::finite_difference::create()
-                                                              : backends::complex_step::create();
+    const auto b = create_cpu_backend(name);
     StopAfter go_on(1 << 30);
     p.monitor = &go_on;
     EXPECT_NO_THROW((void)sens::propagate(two_body(), *b, p));
@@ -532,11 +538,7 @@ TEST(EngineIntegration, AFailureIsAStatusWithThePartialResultUpToIt) {
   const double t_hit = std::numbers::pi / 2.0 * std::sqrt(7000.0 * 7000.0 * 7000.0 / (2.0 * mu_earth));
   for (const auto* name : {"variational", "dual", "hyperdual", "complex-step", "finite-difference"}) {
     SCOPED_TRACE(name);
-    const auto b = name == std::string("variational")         ? backends::variational::create()
-                   : name == std::string("dual")              ? backends::dual::create()
-                   : name == std::string("hyperdual")         ? backends::hyperdual::create()
-                   : name == std::string("finite-difference") ? backends::finite_difference::create()
-                                                              : backends::complex_step::create();
+    const auto b = create_cpu_backend(name);
     p.order = b->computes(2) ? 2 : 1;
     Result r;
     ASSERT_NO_THROW(r = sens::propagate(two_body(), *b, p));
