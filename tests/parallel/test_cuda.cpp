@@ -17,7 +17,7 @@
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
 
-#include "cases.hpp"
+#include "cuda_cases.hpp"
 #include "sens_test/owned_backend.hpp"
 #include "sens_test/temp_dir.hpp"
 #include "sens_test/test_model.hpp"
@@ -26,45 +26,20 @@ namespace {
 
 using namespace sens_test;
 
-#define SENS_REQUIRE_DEVICE()                                                             \
-  do {                                                                                    \
-    std::string why;                                                                      \
-    if (!sens::backends::cuda::device_available(&why)) GTEST_SKIP() << "no GPU: " << why; \
-  } while (0)
-
-// Every model at order 1 and two_body at order 2 (the order-2 compiles take most of the time; set
-// SENS_TEST_NVRTC_ALL=1 for all of them; bench/device/run.sh compiles all ten on the device).
+// Every model at order 1 and two_body at order 2 (cuda_cases.hpp).
 TEST(CudaNvrtc, CompilesTheKernelsOfEveryModelForSm90WithoutADevice) {
-  const bool all = std::getenv("SENS_TEST_NVRTC_ALL") != nullptr;
-  for (const auto& c : all_cases()) {
-    for (int order : {1, 2}) {
-      if (order == 2 && !all && c.name != "two_body") continue;
-      std::string log;
-      long size = 0;
-      try {
-        size = sens::backends::cuda::compile_only(*c.dynamics, order, 90, &log, true);
-      } catch (const sens::Error& e) {
-        ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
-      }
-      EXPECT_GT(size, 0) << c.name;
-      std::cout << "[ nvrtc ] " << c.name << " order " << order << ": cubin " << size << " bytes; ptxas: " << log
-                << "\n";
-    }
-  }
+  compile_every_model_for_sm90(sens::backends::cuda::compile_only, [](const Case& c, int order, long size,
+                                                                      const std::string& log) {
+    std::cout << "[ nvrtc ] " << c.name << " order " << order << ": cubin " << size << " bytes; ptxas: " << log << "\n";
+  });
 }
 
 // With SENS_CUDA_PRECOMPILE=<arch> set, fills the on-disk module cache ($SENS_CACHE_DIR) for every
-// model, so that a device run can start from modules compiled elsewhere (bench/device/run.sh).
+// model (cuda_cases.hpp).
 TEST(CudaNvrtc, PopulateCacheWhenAsked) {
   const char* arch = std::getenv("SENS_CUDA_PRECOMPILE");
   if (arch == nullptr) GTEST_SKIP() << "set SENS_CUDA_PRECOMPILE=90 to fill the module cache";
-  // SENS_CUDA_PRECOMPILE_ONLY=<model>:<order> restricts it to one kernel (to compile in parallel).
-  const char* only = std::getenv("SENS_CUDA_PRECOMPILE_ONLY");
-  for (const auto& c : all_cases())
-    for (int order : {1, 2}) {
-      if (only != nullptr && std::string(only) != c.name + ":" + std::to_string(order)) continue;
-      EXPECT_GT(sens::backends::cuda::compile_only(*c.dynamics, order, std::atoi(arch)), 0) << c.name;
-    }
+  populate_module_cache(sens::backends::cuda::compile_only, arch);
 }
 
 TEST(CudaNvrtc, ACompileErrorShowsTheLog) {

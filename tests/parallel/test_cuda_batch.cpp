@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "batch_kernel.hpp"
-#include "cases.hpp"
+#include "cuda_cases.hpp"
 #include "sens_test/owned_backend.hpp"
 #include "sens_test/test_model.hpp"
 
@@ -37,12 +37,6 @@ namespace {
 
 using namespace sens_test;
 namespace batch = sens::backends::cuda::batch;
-
-#define SENS_REQUIRE_DEVICE()                                                             \
-  do {                                                                                    \
-    std::string why;                                                                      \
-    if (!sens::backends::cuda::device_available(&why)) GTEST_SKIP() << "no GPU: " << why; \
-  } while (0)
 
 // ptxas's resource lines for the kernel entry (registers, stack frame, spills), not the warnings.
 std::string resource_lines(const std::string& log) {
@@ -59,38 +53,22 @@ std::string resource_lines(const std::string& log) {
 }
 
 // NVRTC compiles the batch kernel for sm_90, without a device, and prints ptxas's resource usage:
-// every model at order 1 and two_body at order 2 (an order-2 compile takes a minute of ptxas; set
-// SENS_TEST_NVRTC_ALL=1 for all of them; bench/device/run.sh compiles all ten on the device).
+// every model at order 1 and two_body at order 2 (an order-2 compile takes a minute of ptxas;
+// cuda_cases.hpp).
 TEST(CudaBatchNvrtc, CompilesTheBatchKernelOfEveryModelForSm90WithoutADevice) {
-  const bool all = std::getenv("SENS_TEST_NVRTC_ALL") != nullptr;
-  for (const auto& c : all_cases()) {
-    for (int order : {1, 2}) {
-      if (order == 2 && !all && c.name != "two_body") continue;
-      std::string log;
-      long size = 0;
-      try {
-        size = sens::backends::cuda::compile_batch_only(*c.dynamics, order, 90, &log, true);
-      } catch (const sens::Error& e) {
-        ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
-      }
-      EXPECT_GT(size, 0) << c.name;
-      std::cout << "[ nvrtc batch ] " << c.name << " order " << order << ": cubin " << size << " bytes"
-                << resource_lines(log) << "\n";
-    }
-  }
+  compile_every_model_for_sm90(sens::backends::cuda::compile_batch_only,
+                               [](const Case& c, int order, long size, const std::string& log) {
+                                 std::cout << "[ nvrtc batch ] " << c.name << " order " << order << ": cubin " << size
+                                           << " bytes" << resource_lines(log) << "\n";
+                               });
 }
 
 // With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with the batch
-// kernels (SENS_CUDA_PRECOMPILE_ONLY=<model>:<order> for one), as bench/device/run.sh does.
+// kernels, as bench/device/run.sh does (cuda_cases.hpp).
 TEST(CudaBatchNvrtc, PopulateCacheWhenAsked) {
   const char* arch = std::getenv("SENS_CUDA_PRECOMPILE");
   if (arch == nullptr) GTEST_SKIP() << "set SENS_CUDA_PRECOMPILE=90 to fill the module cache";
-  const char* only = std::getenv("SENS_CUDA_PRECOMPILE_ONLY");
-  for (const auto& c : all_cases())
-    for (int order : {1, 2}) {
-      if (only != nullptr && std::string(only) != c.name + ":" + std::to_string(order)) continue;
-      EXPECT_GT(sens::backends::cuda::compile_batch_only(*c.dynamics, order, std::atoi(arch)), 0) << c.name;
-    }
+  populate_module_cache(sens::backends::cuda::compile_batch_only, arch);
 }
 
 // `count` rows around the case's initial state (1e-4 relative on each component, a different
