@@ -47,6 +47,7 @@
 #include <vector>
 
 #include "bench_support.hpp"
+#include "cpu_backends.hpp"
 
 namespace {
 
@@ -128,18 +129,8 @@ constexpr auto rel_diff = [](const std::vector<double>& a, const std::vector<dou
   return sens::max_relative_difference(a, b);
 };
 
-struct Trajectory {
+struct Trajectory : sens_bench::CpuBackends {
   sens::ModelDynamics<sens::models::TwoBody> dynamics;
-  const std::unique_ptr<sens::SensitivityBackend> variational_owner = sens::backends::variational::create();
-  const sens::SensitivityBackend& variational = *variational_owner;
-  const std::unique_ptr<sens::SensitivityBackend> dual_owner = sens::backends::dual::create();
-  const sens::SensitivityBackend& dual = *dual_owner;
-  const std::unique_ptr<sens::SensitivityBackend> hyperdual_owner = sens::backends::hyperdual::create();
-  const sens::SensitivityBackend& hyperdual = *hyperdual_owner;
-  const std::unique_ptr<sens::SensitivityBackend> finite_difference_owner = sens::backends::finite_difference::create();
-  const sens::SensitivityBackend& finite_difference = *finite_difference_owner;
-  const std::unique_ptr<sens::SensitivityBackend> complex_step_owner = sens::backends::complex_step::create();
-  const sens::SensitivityBackend& complex_step = *complex_step_owner;
   sens::Problem problem;
 
   Trajectory() {

@@ -51,6 +51,7 @@
 #include <vector>
 
 #include "bench_support.hpp"
+#include "cpu_backends.hpp"
 
 // Odeint's steppers copy default-constructed std::array buffers (m_x_tmp, m_F) when a controlled
 // stepper is made; g++ 12 flags that copy of Boost's own members as -Wuninitialized.
@@ -250,18 +251,8 @@ OdeintRun integrate(const std::vector<double>& x0, double tf) {
 // ---------------------------------------------------------------------------------------------
 // Benchmarks.
 // ---------------------------------------------------------------------------------------------
-struct Fixture {
+struct Fixture : sens_bench::CpuBackends {
   sens::ModelDynamics<sens::models::TwoBody> dynamics;
-  const std::unique_ptr<sens::SensitivityBackend> variational_owner = sens::backends::variational::create();
-  const sens::SensitivityBackend& variational = *variational_owner;
-  const std::unique_ptr<sens::SensitivityBackend> dual_owner = sens::backends::dual::create();
-  const sens::SensitivityBackend& dual = *dual_owner;
-  const std::unique_ptr<sens::SensitivityBackend> hyperdual_owner = sens::backends::hyperdual::create();
-  const sens::SensitivityBackend& hyperdual = *hyperdual_owner;
-  const std::unique_ptr<sens::SensitivityBackend> finite_difference_owner = sens::backends::finite_difference::create();
-  const sens::SensitivityBackend& finite_difference = *finite_difference_owner;
-  const std::unique_ptr<sens::SensitivityBackend> complex_step_owner = sens::backends::complex_step::create();
-  const sens::SensitivityBackend& complex_step = *complex_step_owner;
   std::vector<double> x0 = seed_state();
 };
 
