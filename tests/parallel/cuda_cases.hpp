@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cases.hpp"
+#include "sens_test/test_model.hpp"
 
 // Skips the current test, with the reason, when no CUDA device or driver is usable.
 #define SENS_REQUIRE_DEVICE()                                                             \
@@ -19,6 +20,16 @@
   } while (0)
 
 namespace sens_test {
+
+// x' = -x in nine components: one direction more than the kernels take (SENS_MAX_WIDTH = 8).
+struct NineStates : GenericModel<9> {
+  static constexpr const char* name = "nine_states";
+  static constexpr const char* description = "x' = -x, nine components";
+  template <class T>
+  static void rhs(double, const T* x, const T*, const double*, T* dxdt) {
+    for (int i = 0; i < 9; ++i) dxdt[i] = -x[i];
+  }
+};
 
 // An NVRTC compile of one kind of kernel: sens::backends::cuda::compile_only (the per-step
 // kernels) or compile_batch_only (the batch kernel). Returns the cubin's size.

@@ -55,18 +55,9 @@ TEST(CudaNvrtc, ACompileErrorShowsTheLog) {
   }
 }
 
-// The kernels take at most SENS_MAX_WIDTH derivative directions: a wider model is refused with
-// Error(unsupported) naming the limit, before any device or compiler is asked (`parallel` takes
-// any width: test_parallel_wide.cpp).
-struct NineStates : sens_test::GenericModel<9> {
-  static constexpr const char* name = "nine_states";
-  static constexpr const char* description = "x' = -x, nine components";
-  template <class T>
-  static void rhs(double, const T* x, const T*, const double*, T* dxdt) {
-    for (int i = 0; i < 9; ++i) dxdt[i] = -x[i];
-  }
-};
-
+// The kernels take at most SENS_MAX_WIDTH derivative directions: a wider model (NineStates,
+// cuda_cases.hpp) is refused with Error(unsupported) naming the limit, before any device or
+// compiler is asked (`parallel` takes any width: test_parallel_wide.cpp).
 TEST(CudaNvrtc, RefusesWidthsAboveTheKernelsLimit) {
   const sens::ModelDynamics<NineStates> nine("struct NineStates {};", "NineStates");
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};

@@ -280,15 +280,6 @@ TEST(CudaBatchHost, ChunksCoverTheBatchInOrder) {
   EXPECT_TRUE(batch::chunks(0, 7).empty());
 }
 
-struct NineStates : sens_test::GenericModel<9> {
-  static constexpr const char* name = "nine_states";
-  static constexpr const char* description = "x' = -x, nine components";
-  template <class T>
-  static void rhs(double, const T* x, const T*, const double*, T* dxdt) {
-    for (int i = 0; i < 9; ++i) dxdt[i] = -x[i];
-  }
-};
-
 // What the GPU batch leaves to the CPU path (run_batch returns false): each rule names the row.
 TEST(CudaBatchHost, WhatTheGpuBatchTakes) {
   const Case c = all_cases()[0];
