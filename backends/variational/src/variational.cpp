@@ -127,7 +127,8 @@ Result run_explicit(const Dynamics& d, const Problem& p) {
   ExplicitRhs rhs(d, L, p);
   // Outputs along the way: the augmented state at each requested time, from the same run.
   std::vector<double> out(p.times.size() * static_cast<std::size_t>(L.size()));
-  OutputCollector<double, ExplicitRhs> collector(rhs, p.times, p.tf >= p.t0 ? 1.0 : -1.0, L.size(), out.data());
+  OutputCollector<double, ExplicitRhs> collector(rhs, p.times, p.tf >= p.t0 ? 1.0 : -1.0, L.size(), out.data(),
+                                                 p.integrator.method);
   collector.start(p.t0, y.data());
   Rk87Workspace<double> ws(L.size());
   IntegrationStats stats;

@@ -104,7 +104,7 @@ IntegrationStats integrate_state(Rhs& f, int size, int n_err, const Problem& p, 
 
 // Observes accepted steps and fills the states at the requested output times (Problem::times) of
 // the same run, without touching its mesh: the state at t_k in (t_j, t_j + h_j] is one extra
-// RK8(7)13M step of size t_k - t_j from the accepted point x_j (the state at t_j + h_j itself when
+// step of the run's method of size t_k - t_j from the accepted point x_j (the state at t_j + h_j itself when
 // t_k is that point). Its error is the local error of one step of the method, of the order of the
 // tolerance (the outputs equal separate propagations to t_k within it). out[k] holds n scalars.
 template <class S, class F>
@@ -114,11 +114,18 @@ struct OutputCollector {
   double dir;
   int n;
   S* out;  // times.size() * n scalars
+  Method method;
   std::vector<S> scratch;
   std::size_t next = 0;  // the first time not yet reached
 
-  OutputCollector(F& rhs, const std::vector<double>& t, double direction, int dim, S* outputs)
-      : f(rhs), times(t), dir(direction), n(dim), out(outputs), scratch(static_cast<std::size_t>(14 * dim)) {}
+  OutputCollector(F& rhs, const std::vector<double>& t, double direction, int dim, S* outputs, Method m = Method::rk87)
+      : f(rhs),
+        times(t),
+        dir(direction),
+        n(dim),
+        out(outputs),
+        method(m),
+        scratch(static_cast<std::size_t>(rk87::max_workspace_size(dim))) {}
 
   // Times equal to t0 are the initial state itself.
   void start(double t0, const S* x0) {
@@ -135,7 +142,10 @@ struct OutputCollector {
       } else {
         S* k = scratch.data();
         f(tj, xj, k);
-        rk87::stages(f, n, tj, times[next] - tj, xj, target, k, k + 13 * n);
+        with_tableau(method, [&](auto tab) {
+          using T = decltype(tab);
+          rk87::stages<T>(f, n, tj, times[next] - tj, xj, target, k, k + T::stages * n);
+        });
       }
       ++next;
     }
@@ -221,7 +231,7 @@ class PropagationMap {
     const int n = m_d.state_dim();
     S* xf = y;
     for (int i = 0; i < n; ++i) xf[i] = z[i];
-    OutputCollector<S, F> outputs(f, m_p.times, m_p.tf >= m_p.t0 ? 1.0 : -1.0, n, y + n);
+    OutputCollector<S, F> outputs(f, m_p.times, m_p.tf >= m_p.t0 ? 1.0 : -1.0, n, y + n, m_p.integrator.method);
     for (std::size_t k = 0; k < m_p.times.size() * static_cast<std::size_t>(n); ++k) y[n + k] = S(0.0);
     if (m_status == IntegrationStatus::cancelled) {  // asked to stop: no further passes
       m_reached = 0;
@@ -233,7 +243,7 @@ class PropagationMap {
     if (m_mesh_t != nullptr) {
       auto obs = monitored(m_p, BothObservers<rk87::NoObserver, OutputCollector<S, F>>{{}, outputs});
       stats = rk87_integrate_on_mesh(f, n, m_mesh_t->data(), m_mesh_h->data(), static_cast<long>(m_mesh_t->size()), xf,
-                                     ws, obs, m_p.integrator.compensated);
+                                     ws, obs, m_p.integrator.compensated, m_p.integrator.method);
     } else if (m_p.record_mesh && !m_recorded) {
       auto obs =
           monitored(m_p, BothObservers<MeshRecorder, OutputCollector<S, F>>{{&m_r.mesh_t, &m_r.mesh_h}, outputs});

@@ -7,6 +7,13 @@
 
 SENS_BEGIN_NAMESPACE
 
+// The integration method: an embedded Runge-Kutta pair (its tableau is the template parameter T of
+// rk87_core.hpp; sens/integrator/methods.hpp has the names and the run-time dispatch).
+enum class Method {
+  rk87,      // Prince-Dormand RK8(7)13M, 13 stages (rk87_tableau.hpp): the seed's, the default
+  verner98,  // Verner's "most efficient" 9(8) pair, 16 stages (verner98_tableau.hpp)
+};
+
 // Options of the adaptive driver. Defaults are those of the GPU paper's runs (Arora, Russell and
 // Vuduc: unitless tolerance 1e-14).
 struct IntegratorOptions {
@@ -23,6 +30,7 @@ struct IntegratorOptions {
   // (rk87_core.hpp, compensated_update): the rounding of each step's update no longer
   // accumulates. false: the plain update (kept to measure what the compensation buys).
   bool compensated = true;
+  Method method = Method::rk87;  // the Runge-Kutta pair
 };
 
 enum class IntegrationStatus {

@@ -1,26 +1,32 @@
-// sens: the adaptive Prince-Dormand RK8(7)13M integrator, templated on the scalar type S: the ONE
-// source of its arithmetic, compiled by g++ for the host driver (rk87.hpp, every CPU backend) and
-// by NVRTC for the device kernels (backends/cuda). No standard header, no heap, every function
-// SENS_HD; the caller owns the storage.
+// sens: the adaptive explicit embedded Runge-Kutta integrator, templated on the tableau T and the
+// scalar type S: the ONE source of its arithmetic, compiled by g++ for the host driver (rk87.hpp,
+// every CPU backend) and by NVRTC for the device kernels (backends/cuda). No standard header, no
+// heap, every function SENS_HD; the caller owns the storage.
+//
+// T is a tableau type (stages, order p, embedded_order q, c, a, b, bhat, e and the nonzero
+// patterns a_nnz/a_cols, b_nnz/b_cols, e_nnz/e_cols): Rk87Tableau, the Prince-Dormand
+// RK8(7)13M pair (rk87_tableau.hpp, the GPU paper's "ODE 78", the default: sens::Method::rk87), or
+// Verner98Tableau, Verner's 9(8) pair (verner98_tableau.hpp, sens::Method::verner98). Every
+// function takes T as its first template parameter, defaulting to Rk87Tableau.
 //
 // S is double, std::complex<double>, sens::Dual<N>, sens::HyperDual<N> or sens::HyperPair: the
 // same stepper propagates a plain state, a complex-step state, or a state carrying derivative
 // parts. The right-hand side is any callable f(double t, const S* x, S* dxdt) (a template
-// parameter, so the call is inlined). The tableau is in rk87_tableau.hpp (Prince & Dormand 1981,
-// the GPU paper's "ODE 78").
+// parameter, so the call is inlined).
 //
-// Step-size control (error per step, local extrapolation: the 8th-order solution is propagated).
+// Step-size control (error per step, local extrapolation: the order-p solution is propagated).
 // With est_i = h * sum_s (b_s - bhat_s) k_s,i the embedded error estimate, the error norm of a step
 // is the max norm over the n_err controlled components, from real parts only:
 //
 //     err = max_{i < n_err} |value(est_i)| / (atol + rtol * max(|value(x_i)|, |value(x_new_i)|))
 //
-// The step is accepted iff err <= 1. Since est = O(h^8), the next step size is
+// The step is accepted iff err <= 1. Since est = O(h^(q+1)), the next step size is
 //
-//     h_new = h * clamp(safety * err^(-1/8), fac_min, fac_max)
+//     h_new = h * clamp(safety * err^(-1/(q+1)), fac_min, fac_max)
 //
 // (err = 0 gives fac_max), except that the step right after a rejection may not grow
-// (h_new <= h), and a rejected step is retried with h * max(fac_min, safety * err^(-1/8)).
+// (h_new <= h), and a rejected step is retried with h * max(fac_min, safety * err^(-1/(q+1))).
+// (err^(-1/8) for RK8(7)13M, err^(-1/9) for Verner 9(8); detail::inverse_error_root.)
 // A step whose error norm is not finite (a stage produced Inf/NaN in a value) is rejected with
 // fac_min. h_new is further capped by max_step when that is set. The final step is shortened (or
 // stretched by at most 1%, which avoids a tiny last step) so that it lands exactly on tf.
@@ -50,7 +56,8 @@
 // rejected step leaves it untouched; integrate_on_mesh replays it from 0 like integrate does.
 //
 // Finiteness is checked once per step, on the new state, not after every stage: a non-finite
-// stage propagates into the new state (every stage feeds the 8th-order solution).
+// stage propagates into the new state (every stage of RK8(7)13M feeds its solution; the last
+// stage of Verner 9(8) feeds only the error estimate, whose NaN rejects the step).
 //
 // Performance: the stage combinations are unrolled at compile time over the nonzero tableau
 // entries only, one tight loop over the components per stage (restrict-qualified, so it
@@ -68,15 +75,24 @@
 #include <sens/config.hpp>
 #include <sens/integrator/options.hpp>
 #include <sens/integrator/rk87_tableau.hpp>
+#include <sens/integrator/verner98_tableau.hpp>
 #include <sens/scalar/scalar_traits.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace rk87 {
 
-// Scalars of storage one integration needs for n components: the 13 stage derivatives (stage s at
-// k + s * n), the stage state, two state buffers and two compensation buffers (see
-// compensated_update) the driver swaps between steps.
-SENS_HD constexpr long workspace_size(int n) { return 18L * n; }
+// Scalars of storage one integration with tableau T needs for n components: the T::stages stage
+// derivatives (stage s at k + s * n), the stage state, two state buffers and two compensation
+// buffers (see compensated_update) the driver swaps between steps. 18 n for RK8(7)13M.
+template <class T = Rk87Tableau>
+SENS_HD constexpr long workspace_size(int n) {
+  return (T::stages + 5L) * n;
+}
+// The largest of them over the methods of sens::Method (a workspace that serves every method).
+SENS_HD constexpr long max_workspace_size(int n) {
+  return workspace_size<Rk87Tableau>(n) < workspace_size<Verner98Tableau>(n) ? workspace_size<Verner98Tableau>(n)
+                                                                             : workspace_size<Rk87Tableau>(n);
+}
 
 namespace detail {
 
@@ -91,36 +107,41 @@ struct MakeIntSeq<0, Q...> {
 template <int N>
 using make_int_seq = typename MakeIntSeq<N>::type;
 
-// Row r of the combination table: r = 1..12 is row r of a (the input of stage r), r = 13 is b.
-// These read the tableau only in constant expressions, which is what device code allows for a
-// host constexpr array (CUDA C++ Programming Guide, "constexpr variables").
-template <int R>
+// Row r of the combination table of tableau T: r = 1..T::stages-1 is row r of a (the input of
+// stage r), r = T::stages is b. These read the tableau only in constant expressions, which is what
+// device code allows for a host constexpr array (CUDA C++ Programming Guide, "constexpr
+// variables").
+template <class T, int R>
 SENS_HD constexpr int row_nnz() {
-  return R == 13 ? Rk87Tableau::b_nnz : Rk87Tableau::a_nnz[R];
+  return R == T::stages ? T::b_nnz : T::a_nnz[R];
 }
-template <int R, int Q>
+template <class T, int R, int Q>
 SENS_HD constexpr int row_col() {
-  return R == 13 ? Rk87Tableau::b_cols[Q] : Rk87Tableau::a_cols[R][Q];
+  return R == T::stages ? T::b_cols[Q] : T::a_cols[R][Q];
 }
-template <int R, int Q>
+template <class T, int R, int Q>
 SENS_HD constexpr double row_weight() {
-  return R == 13 ? Rk87Tableau::b[row_col<R, Q>()] : Rk87Tableau::a[R][row_col<R, Q>()];
+  return R == T::stages ? T::b[row_col<T, R, Q>()] : T::a[R][row_col<T, R, Q>()];
 }
-template <int Q>
+template <class T, int Q>
 SENS_HD constexpr double error_weight() {
-  return Rk87Tableau::e[Rk87Tableau::e_cols[Q]];
+  return T::e[T::e_cols[Q]];
 }
 
 // sum_q w_q k_{col_q, i} over the nonzero entries of row R, as a left fold in column order:
 // ((w_0 k_0 + w_1 k_1) + w_2 k_2) + ...
-template <int R, class T, int... Q>
-SENS_HD inline T row_sum(IntSeq<Q...>, const T* __restrict__ k, int stride, int i) {
-  return (... + (row_weight<R, Q>() * k[row_col<R, Q>() * stride + i]));
+template <class T, int R, class V, int... Q>
+SENS_HD inline V row_sum(IntSeq<Q...>, const V* __restrict__ k, int stride, int i) {
+  return (... + (row_weight<T, R, Q>() * k[row_col<T, R, Q>() * stride + i]));
+}
+template <class T, int R, class V>
+SENS_HD inline V row_sum(const V* __restrict__ k, int stride, int i) {
+  return row_sum<T, R>(make_int_seq<row_nnz<T, R>()>{}, k, stride, i);
 }
 
 // y_i = x_i + h * row_sum_i over n components; on the flat double array when S is a sens scalar
 // family (the same bits, one tight loop).
-template <int R, class S>
+template <class T, int R, class S>
 SENS_HD inline void combine(int n, double h, const S* __restrict__ x, const S* __restrict__ k, S* __restrict__ y) {
   constexpr int parts = FlatParts<S>::value;
   if constexpr (parts > 0) {
@@ -128,27 +149,27 @@ SENS_HD inline void combine(int n, double h, const S* __restrict__ x, const S* _
     const double* kf = reinterpret_cast<const double*>(k);
     double* yf = reinterpret_cast<double*>(y);
     const int m = n * parts;
-    for (int i = 0; i < m; ++i) yf[i] = xf[i] + h * row_sum<R>(make_int_seq<row_nnz<R>()>{}, kf, m, i);
+    for (int i = 0; i < m; ++i) yf[i] = xf[i] + h * row_sum<T, R>(kf, m, i);
   } else {
-    for (int i = 0; i < n; ++i) y[i] = x[i] + h * row_sum<R>(make_int_seq<row_nnz<R>()>{}, k, n, i);
+    for (int i = 0; i < n; ++i) y[i] = x[i] + h * row_sum<T, R>(k, n, i);
   }
 }
 
-// dx_i = h * row_sum_i of b: the increment of the 8th-order solution.
-template <class S>
+// dx_i = h * row_sum_i of b: the increment of the propagated solution.
+template <class T, class S>
 SENS_HD inline void increment(int n, double h, const S* __restrict__ k, S* __restrict__ dx) {
   constexpr int parts = FlatParts<S>::value;
   if constexpr (parts > 0) {
     const double* kf = reinterpret_cast<const double*>(k);
     double* df = reinterpret_cast<double*>(dx);
     const int m = n * parts;
-    for (int i = 0; i < m; ++i) df[i] = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, kf, m, i);
+    for (int i = 0; i < m; ++i) df[i] = h * row_sum<T, T::stages>(kf, m, i);
   } else {
-    for (int i = 0; i < n; ++i) dx[i] = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, k, n, i);
+    for (int i = 0; i < n; ++i) dx[i] = h * row_sum<T, T::stages>(k, n, i);
   }
 }
 
-// Compensated update of the 8th-order solution (Kahan's summation applied to the step, as in
+// Compensated update of the propagated solution (Kahan's summation applied to the step, as in
 // Hairer, McLachlan and Razakarivony, "Achieving Brouwer's law with implicit Runge-Kutta
 // methods", BIT 48 (2008), Sec. 3): with e_i the rounding error the previous updates left
 // behind,
@@ -164,7 +185,7 @@ SENS_HD inline void increment(int n, double h, const S* __restrict__ k, S* __res
 // STT entry, carried as a part of a dual / hyper-dual number or as a component of the augmented
 // state) is compensated alike, with the same operations in the same order, so dual, hyperdual
 // and variational stay bit-identical.
-template <class S>
+template <class T, class S>
 SENS_HD inline void compensated_update(int n, double h, const S* __restrict__ x, const S* __restrict__ e,
                                        const S* __restrict__ k, S* __restrict__ x_new, S* __restrict__ e_new) {
   constexpr int parts = FlatParts<S>::value;
@@ -176,26 +197,26 @@ SENS_HD inline void compensated_update(int n, double h, const S* __restrict__ x,
     double* enf = reinterpret_cast<double*>(e_new);
     const int m = n * parts;
     for (int i = 0; i < m; ++i) {
-      const double d = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, kf, m, i) + ef[i];
+      const double d = h * row_sum<T, T::stages>(kf, m, i) + ef[i];
       yf[i] = xf[i] + d;
       enf[i] = (xf[i] - yf[i]) + d;
     }
   } else {
     for (int i = 0; i < n; ++i) {
-      const S d = h * row_sum<13>(make_int_seq<row_nnz<13>()>{}, k, n, i) + e[i];
+      const S d = h * row_sum<T, T::stages>(k, n, i) + e[i];
       x_new[i] = x[i] + d;
       e_new[i] = (x[i] - x_new[i]) + d;
     }
   }
 }
 
-// Stages R..12: input from row R of a, then k_R = f(t + c_R h, y).
-template <int R, class S, class Rhs>
+// Stages R..T::stages-1: input from row R of a, then k_R = f(t + c_R h, y).
+template <class T, int R, class S, class Rhs>
 SENS_HD inline void stages_from(Rhs& f, int n, double t, double h, const S* x, S* k, S* y) {
-  if constexpr (R <= 12) {
-    combine<R>(n, h, x, k, y);
-    f(t + Rk87Tableau::c[R] * h, static_cast<const S*>(y), k + R * n);
-    stages_from<R + 1>(f, n, t, h, x, k, y);
+  if constexpr (R < T::stages) {
+    combine<T, R>(n, h, x, k, y);
+    f(t + T::c[R] * h, static_cast<const S*>(y), k + R * n);
+    stages_from<T, R + 1>(f, n, t, h, x, k, y);
   }
 }
 
@@ -247,14 +268,27 @@ SENS_HD inline bool observe(O& obs, double t, double h, const S* x, const S* x_n
 // err^(-1/8) as three square roots (cheaper than pow, same value to rounding).
 SENS_HD inline double inverse_eighth_root(double err) { return 1.0 / sqrt(sqrt(sqrt(err))); }
 
+// The controller's err^(-1/(q+1)) for the embedded order q of tableau T: the three square roots
+// for q = 7 (RK8(7)13M), two cube roots for q = 8 (Verner 9(8)), pow otherwise.
+template <class T>
+SENS_HD inline double inverse_error_root(double err) {
+  if constexpr (T::embedded_order == 7) {
+    return inverse_eighth_root(err);
+  } else if constexpr (T::embedded_order == 8) {
+    return 1.0 / cbrt(cbrt(err));
+  } else {
+    return pow(err, -1.0 / (T::embedded_order + 1));
+  }
+}
+
 // The scaled max-norm of the embedded error estimate (see the top of this file), over the first
 // n_err components and from real parts only. NaN if any part of it is NaN.
-template <class S, int... Q>
+template <class T, class S, int... Q>
 SENS_HD inline double error_norm(IntSeq<Q...>, int n, int n_err, double h, const S* x, const S* x_new, const S* k,
                                  const IntegratorOptions& opt) {
   double norm = 0.0;
   for (int i = 0; i < n_err; ++i) {
-    const double est = h * (... + (error_weight<Q>() * value(k[Rk87Tableau::e_cols[Q] * n + i])));
+    const double est = h * (... + (error_weight<T, Q>() * value(k[T::e_cols[Q] * n + i])));
     const double scale = opt.atol + opt.rtol * max_of(magnitude(value(x[i])), magnitude(value(x_new[i])));
     const double ratio = est == 0.0 ? 0.0 : magnitude(est) / scale;
     if (!(ratio <= norm)) norm = ratio;  // also picks up a NaN, which then sticks
@@ -264,41 +298,44 @@ SENS_HD inline double error_norm(IntSeq<Q...>, int n, int n_err, double h, const
 
 }  // namespace detail
 
-// Stages 1..12 and the 8th-order solution x_new = x + h sum_s b_s k_s, given k = f(t, x) in stage
-// 0. k holds 13 * n scalars, y n scalars (the stage state).
-template <class S, class Rhs>
+// Every function below takes the tableau as its first template parameter T (Rk87Tableau by
+// default, the seed's method; Verner98Tableau for Verner's 9(8)): one implementation serves both.
+
+// Stages 1..T::stages-1 and the propagated solution x_new = x + h sum_s b_s k_s, given k = f(t, x)
+// in stage 0. k holds T::stages * n scalars, y n scalars (the stage state).
+template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD inline void stages(Rhs& f, int n, double t, double h, const S* x, S* x_new, S* k, S* y) {
-  detail::stages_from<1>(f, n, t, h, x, k, y);
-  detail::combine<13>(n, h, x, k, x_new);
+  detail::stages_from<T, 1>(f, n, t, h, x, k, y);
+  detail::combine<T, T::stages>(n, h, x, k, x_new);
 }
 
-// The same stages, then the compensated 8th-order solution (detail::compensated_update): x_new =
+// The same stages, then the compensated propagated solution (detail::compensated_update): x_new =
 // x + (h sum_s b_s k_s + e), e_new its rounding error. e, e_new: n scalars each (e = 0 at the
 // start of an integration).
-template <class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD inline void stages_compensated(Rhs& f, int n, double t, double h, const S* x, const S* e, S* x_new, S* e_new,
                                        S* k, S* y) {
-  detail::stages_from<1>(f, n, t, h, x, k, y);
-  detail::compensated_update(n, h, x, e, k, x_new, e_new);
+  detail::stages_from<T, 1>(f, n, t, h, x, k, y);
+  detail::compensated_update<T>(n, h, x, e, k, x_new, e_new);
 }
 
 // One step with or without compensation (IntegratorOptions::compensated); e_new = 0 without.
-template <class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD inline void stages_update(Rhs& f, int n, double t, double h, bool compensated, const S* x, const S* e, S* x_new,
                                   S* e_new, S* k, S* y) {
   if (compensated) {
-    stages_compensated(f, n, t, h, x, e, x_new, e_new, k, y);
+    stages_compensated<T>(f, n, t, h, x, e, x_new, e_new, k, y);
   } else {
-    stages(f, n, t, h, x, x_new, k, y);
+    stages<T>(f, n, t, h, x, x_new, k, y);
     for (int i = 0; i < n; ++i) e_new[i] = S(0.0);
   }
 }
 
 // The scaled error norm of a step whose stages are in k (see the top of this file).
-template <class S>
+template <class T = Rk87Tableau, class S>
 SENS_HD inline double error_norm(int n, int n_err, double h, const S* x, const S* x_new, const S* k,
                                  const IntegratorOptions& opt) {
-  return detail::error_norm(detail::make_int_seq<Rk87Tableau::e_nnz>{}, n, n_err, h, x, x_new, k, opt);
+  return detail::error_norm<T>(detail::make_int_seq<T::e_nnz>{}, n, n_err, h, x, x_new, k, opt);
 }
 
 // One step from (t, x) with signed size h, returning the increment dx = h * sum_s b_s k_s instead
@@ -306,21 +343,21 @@ SENS_HD inline double error_norm(int n, int n_err, double h, const S* x, const S
 // for a scalar seeded with the identity its derivative parts are d x_new / d x - I and
 // d^2 x_new / d x^2 at full relative precision (forming I + small would round the small part to
 // the absolute precision of 1). Used by the per-step maps of `parallel` and `cuda`.
-template <class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD inline void step_increment(Rhs& f, int n, double t, double h, const S* x, S* dx, S* k, S* y) {
   f(t, x, k);
-  detail::stages_from<1>(f, n, t, h, x, k, y);
-  detail::increment(n, h, k, dx);
+  detail::stages_from<T, 1>(f, n, t, h, x, k, y);
+  detail::increment<T>(n, h, k, dx);
 }
 
 // Hairer's starting step (Hairer, Norsett, Wanner, "Solving ODEs I", 2nd ed., Sec. II.4), with the
-// RMS norm weighted by sc_i = atol + rtol |x0_i| over the controlled components and p = 8:
+// RMS norm weighted by sc_i = atol + rtol |x0_i| over the controlled components and p = T::order:
 //   d0 = |x0|, d1 = |f0|; h0 = 0.01 d0 / d1 (1e-6 if d0 or d1 < 1e-5);
 //   d2 = |f(t0 + h0, x0 + h0 f0) - f0| / h0;
 //   h1 = (0.01 / max(d1, d2))^(1/(p+1))  (max(1e-6, 1e-3 h0) if max(d1, d2) <= 1e-15);
 //   h  = min(100 h0, h1).
 // Returns |h|; f0 = k (stage 0) must hold f(t0, x0). Uses y and stage 1 of k as scratch.
-template <class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD inline double starting_step(Rhs& f, int n, int n_err, double t0, double dir, double h_cap, const S* x0,
                                     const IntegratorOptions& opt, S* k, S* y, long& evals) {
   const S* f0 = k;
@@ -351,7 +388,7 @@ SENS_HD inline double starting_step(Rhs& f, int n, int n_err, double t0, double 
   d2 = sqrt(d2 / n_err) / h0;
   if (!::sens::detail::is_finite(d2)) return h0;  // the probe left the domain of f: start small
   const double dmax = detail::max_of(d1, d2);
-  const double h1 = dmax <= 1e-15 ? detail::max_of(1e-6, 1e-3 * h0) : pow(0.01 / dmax, 1.0 / 9.0);
+  const double h1 = dmax <= 1e-15 ? detail::max_of(1e-6, 1e-3 * h0) : pow(0.01 / dmax, 1.0 / (T::order + 1));
   return detail::min_of(detail::min_of(100.0 * h0, h1), h_cap);
 }
 
@@ -367,7 +404,8 @@ struct NoObserver {
 // takes without leaving the step loop). begin() starts one, attempt() makes one attempt (an
 // accepted or rejected step, or the detection of an end), finish() hands back the state.
 // integrate() is exactly begin + attempt until it returns false + finish, so every caller does
-// the same operations in the same order.
+// the same operations in the same order. begin and attempt take the tableau T; one integration
+// must use the same T throughout (the workspace layout depends on it).
 template <class S>
 struct Integration {
   IntegrationStats st;  // the outcome so far; complete (t_end included) once running is false
@@ -377,7 +415,7 @@ struct Integration {
   double h = 0.0;    // the magnitude the controller wants for the next attempt
   bool after_reject = false, reject_non_finite = false;
   bool running = false;
-  S* k = nullptr;   // the 13 stage derivatives; stage 0 holds f(t, xc) between attempts
+  S* k = nullptr;   // the T::stages stage derivatives; stage 0 holds f(t, xc) between attempts
   S* y = nullptr;   // the stage state
   S* xc = nullptr;  // the state at t
   S* xn = nullptr;  // the candidate state of the attempt
@@ -394,12 +432,12 @@ SENS_HD inline bool stop(Integration<S>& it) {
 }
 }  // namespace detail
 
-// Starts the integration of x0 (n components) from t0 to tf in `work` (workspace_size(n) scalars):
+// Starts the integration of x0 (n components) from t0 to tf in `work` (workspace_size<T>(n) scalars):
 // copies x0 into it, evaluates f(t0, x0) and picks the first step size. Returns it.running: false
 // when there is nothing to do (tf == t0) or f(t0, x0) is not finite (status non_finite). x0 may
 // be the last n scalars of `work` (the candidate's compensation, not written before the first
 // attempt).
-template <class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const S* x0, const IntegratorOptions& opt,
                           S* work, Integration<S>& it) {
   it.st = IntegrationStats{};
@@ -410,11 +448,11 @@ SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const 
   it.reject_non_finite = false;
   it.running = false;
   it.k = work;
-  it.y = work + 13 * n;
-  it.xc = work + 14 * n;
-  it.xn = work + 15 * n;
-  it.ec = work + 16 * n;
-  it.en = work + 17 * n;
+  it.y = work + T::stages * n;
+  it.xc = work + (T::stages + 1) * n;
+  it.xn = work + (T::stages + 2) * n;
+  it.ec = work + (T::stages + 3) * n;
+  it.en = work + (T::stages + 4) * n;
   for (int i = 0; i < n; ++i) {
     it.xc[i] = x0[i];
     it.ec[i] = S(0.0);
@@ -431,8 +469,8 @@ SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const 
     return false;
   }
   it.h = opt.initial_step > 0.0 ? detail::min_of(opt.initial_step, cap)
-                                : starting_step(f, n, n_err, t0, it.dir, cap, static_cast<const S*>(it.xc), opt, it.k,
-                                                it.y, it.st.rhs_evaluations);
+                                : starting_step<T>(f, n, n_err, t0, it.dir, cap, static_cast<const S*>(it.xc), opt,
+                                                   it.k, it.y, it.st.rhs_evaluations);
   it.running = true;
   return true;
 }
@@ -441,7 +479,7 @@ SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const 
 // observer hears of it and the state moves on) or rejected (the size shrinks), or the end (tf
 // reached, underflow, too many steps, a non-finite value, the observer's stop). Returns
 // it.running. The outcomes are those of the top of this file.
-template <class S, class Rhs, class Observer>
+template <class T = Rk87Tableau, class S, class Rhs, class Observer>
 SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& opt, Integration<S>& it, Observer& obs) {
   constexpr double eps = 2.220446049250313080847e-16;  // DBL_EPSILON
   IntegrationStats& st = it.st;
@@ -461,11 +499,11 @@ SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& o
   const bool last = 1.01 * h >= detail::magnitude(remaining);
   const double hs = last ? remaining : dir * h;
 
-  stages_update(f, n, t, hs, opt.compensated, static_cast<const S*>(it.xc), static_cast<const S*>(it.ec), it.xn, it.en,
-                it.k, it.y);
-  st.rhs_evaluations += 12;
-  const double err = error_norm(n, n_err, hs, static_cast<const S*>(it.xc), static_cast<const S*>(it.xn),
-                                static_cast<const S*>(it.k), opt);
+  stages_update<T>(f, n, t, hs, opt.compensated, static_cast<const S*>(it.xc), static_cast<const S*>(it.ec), it.xn,
+                   it.en, it.k, it.y);
+  st.rhs_evaluations += T::stages - 1;
+  const double err = error_norm<T>(n, n_err, hs, static_cast<const S*>(it.xc), static_cast<const S*>(it.xn),
+                                   static_cast<const S*>(it.k), opt);
   const double h_used = detail::magnitude(hs);
   if (err <= 1.0 && detail::values_finite(n, it.xn)) {  // accepted (false for NaN)
     if (!detail::parts_finite(n, it.xn)) {              // finite values, non-finite derivative parts
@@ -493,8 +531,9 @@ SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& o
       st.status = IntegrationStatus::non_finite;
       return detail::stop(it);
     }
-    double fac = err == 0.0 ? opt.fac_max
-                            : detail::clamp_to(opt.safety * detail::inverse_eighth_root(err), opt.fac_min, opt.fac_max);
+    double fac = err == 0.0
+                     ? opt.fac_max
+                     : detail::clamp_to(opt.safety * detail::inverse_error_root<T>(err), opt.fac_min, opt.fac_max);
     if (it.after_reject) fac = detail::min_of(fac, 1.0);
     it.h = h_used * fac;
     it.after_reject = false;
@@ -502,8 +541,9 @@ SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& o
   } else {  // rejected; stage 0 of k = f(t, x) is still valid
     ++st.rejected_steps;
     it.reject_non_finite = !::sens::detail::is_finite(err) || !detail::values_finite(n, it.xn);
-    const double fac =
-        it.reject_non_finite ? opt.fac_min : detail::max_of(opt.fac_min, opt.safety * detail::inverse_eighth_root(err));
+    const double fac = it.reject_non_finite
+                           ? opt.fac_min
+                           : detail::max_of(opt.fac_min, opt.safety * detail::inverse_error_root<T>(err));
     it.h = h_used * fac;
     it.after_reject = true;
   }
@@ -520,17 +560,17 @@ SENS_HD inline IntegrationStats finish(int n, const Integration<S>& it, S* x) {
 
 // Adaptive integration of x (n components, in/out) from t0 to tf (tf < t0 integrates backwards;
 // tf == t0 returns at once with 0 steps). Step-size control uses the real parts of the first n_err
-// components. work holds workspace_size(n) scalars. obs(t_j, h_j, x_j, x_j_plus_1) is called after
+// components. work holds workspace_size<T>(n) scalars. obs(t_j, h_j, x_j, x_j_plus_1) is called after
 // each accepted step, x_j being the state at the start of the step; the pointers are valid during
 // the call only; it returns void, or bool where false stops the integration (status cancelled,
 // t_end = t_j + h_j). The arguments are not checked here (the host
 // driver rk87_integrate does); numerical outcomes are reported in the returned stats.
-template <class S, class Rhs, class Observer>
+template <class T = Rk87Tableau, class S, class Rhs, class Observer>
 SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double tf, S* x, const IntegratorOptions& opt,
                                    S* work, Observer& obs) {
   Integration<S> it;
-  if (begin(f, n, n_err, t0, tf, static_cast<const S*>(x), opt, work, it))
-    while (attempt(f, n, n_err, opt, it, obs)) {
+  if (begin<T>(f, n, n_err, t0, tf, static_cast<const S*>(x), opt, work, it))
+    while (attempt<T>(f, n, n_err, opt, it, obs)) {
     }
   return finish(n, it, x);
 }
@@ -538,19 +578,19 @@ SENS_HD IntegrationStats integrate(Rhs& f, int n, int n_err, double t0, double t
 // Replays a recorded mesh: step j goes from t[j] with signed size h[j], j = 0..m-1, with no step
 // control (finite differences on a frozen mesh; recomputing a trajectory bit for bit). Stops with
 // non_finite (t_end = t[j], x = the state at t[j]) if a derivative or a new state is not finite;
-// otherwise t_end = t[m-1] + h[m-1]. work holds workspace_size(n) scalars.
+// otherwise t_end = t[m-1] + h[m-1]. work holds workspace_size<T>(n) scalars.
 // obs(t_j, h_j, x_j, x_j_plus_1) is called after each step, as for integrate().
-template <class S, class Rhs, class Observer>
+template <class T = Rk87Tableau, class S, class Rhs, class Observer>
 SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work,
                                            Observer& obs, bool compensated = true) {
   IntegrationStats st;
   st.t_end = m > 0 ? t[0] : 0.0;
   S* k = work;
-  S* y = work + 13 * n;
-  S* xc = work + 14 * n;
-  S* xn = work + 15 * n;
-  S* ec = work + 16 * n;
-  S* en = work + 17 * n;
+  S* y = work + T::stages * n;
+  S* xc = work + (T::stages + 1) * n;
+  S* xn = work + (T::stages + 2) * n;
+  S* ec = work + (T::stages + 3) * n;
+  S* en = work + (T::stages + 4) * n;
   for (int i = 0; i < n; ++i) {
     xc[i] = x[i];
     ec[i] = S(0.0);
@@ -563,8 +603,8 @@ SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const
       st.status = IntegrationStatus::non_finite;
       break;
     }
-    stages_update(f, n, t[j], h[j], compensated, static_cast<const S*>(xc), static_cast<const S*>(ec), xn, en, k, y);
-    st.rhs_evaluations += 12;
+    stages_update<T>(f, n, t[j], h[j], compensated, static_cast<const S*>(xc), static_cast<const S*>(ec), xn, en, k, y);
+    st.rhs_evaluations += T::stages - 1;
     if (!detail::parts_finite(n, xn)) {
       st.status = IntegrationStatus::non_finite;
       break;
@@ -588,11 +628,11 @@ SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const
   return st;
 }
 
-template <class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD IntegrationStats integrate_on_mesh(Rhs& f, int n, const double* t, const double* h, long m, S* x, S* work,
                                            bool compensated = true) {
   NoObserver none;
-  return integrate_on_mesh(f, n, t, h, m, x, work, none, compensated);
+  return integrate_on_mesh<T>(f, n, t, h, m, x, work, none, compensated);
 }
 
 }  // namespace rk87
