@@ -35,13 +35,16 @@ sens::Result run(const sens::SensitivityBackend& b, const Case& c, const sens::P
 }
 
 // `parallel` with `options` against `variational` and the forward-mode backend of the order (dual,
-// hyper-dual) on every model, to `tol`; its state is the state-only run's, bit for bit.
-void expect_agreement_on_every_model(int order, const std::map<std::string, std::string>& options, double tol) {
+// hyper-dual) on every model, to `tol`, with the integration method `method`; its state is the
+// state-only run's, bit for bit.
+void expect_agreement_on_every_model(int order, const std::map<std::string, std::string>& options, double tol,
+                                     sens::Method method = sens::Method::rk87) {
   const sens_test::OwnedBackend par{sens::backends::parallel::create()};
   const sens_test::OwnedBackend var{sens::backends::variational::create()};
   const std::string forward = order == 1 ? " vs dual" : " vs hyperdual";
   for (const auto& c : all_cases()) {
     auto p = problem_for(c, order);
+    p.integrator.method = method;
     const auto rv = run(var, c, p), rf = run(forward_mode_backend(order), c, p);
     p.options = options;
     const auto rp = run(par, c, p);
@@ -57,6 +60,11 @@ TEST(Parallel, AgreesWithVariationalAndDualOnEveryModelOrder1) {
 
 TEST(Parallel, AgreesWithVariationalAndHyperdualOnEveryModelOrder2) {
   expect_agreement_on_every_model(2, {{"nsub", "23"}, {"threads", "4"}}, 1e-11);
+}
+
+TEST(Parallel, Verner98AgreesWithVariationalDualAndHyperdualOnEveryModel) {
+  expect_agreement_on_every_model(1, {{"nsub", "37"}, {"threads", "3"}}, 1e-12, sens::Method::verner98);
+  expect_agreement_on_every_model(2, {{"nsub", "23"}, {"threads", "4"}}, 1e-11, sens::Method::verner98);
 }
 
 TEST(Parallel, SubTrajectoryBoundaries) {
@@ -243,7 +251,7 @@ struct Mesh {
   sens::stepwise::StepRecords rec;
   std::vector<double> xf;
 };
-Mesh record(const Case& c, double tof, bool compensated = true) {
+Mesh record(const Case& c, double tof, bool compensated = true, sens::Method method = sens::Method::rk87) {
   Mesh m;
   const int n = c.dynamics->state_dim();
   m.rec.n = n;
@@ -259,6 +267,7 @@ Mesh record(const Case& c, double tof, bool compensated = true) {
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-13;
   opt.compensated = compensated;
+  opt.method = method;
   auto obs = [&](double t, double h, const double* x, const double*) { m.rec.push(t, h, x); };
   const auto st = sens::rk87_integrate(f, n, n, 0.0, tof, m.xf.data(), opt, ws, obs);
   EXPECT_EQ(st.status, sens::IntegrationStatus::success);
@@ -269,11 +278,11 @@ Mesh record(const Case& c, double tof, bool compensated = true) {
 // value parts x_j + dx_j are the plain update's states bit for bit. The default (compensated)
 // update adds the carried rounding error e_j (at most half an ulp of x_j, rk87_core.hpp) to each
 // increment, so there x_j+1 and x_j + dx_j may differ by the rounding of x_j, never by more.
-TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
+void expect_value_parts_reproduce_the_state_integration(sens::Method method) {
   constexpr double kEps = 2.220446049250313e-16;
   for (const auto& c : all_cases()) {
     for (bool compensated : {false, true}) {
-      const Mesh m = record(c, c.tof, compensated);
+      const Mesh m = record(c, c.tof, compensated, method);
       const int n = c.dynamics->state_dim(), w = n + c.dynamics->control_dim();
       for (int order : {1, 2}) {
         std::vector<double> map(sens::map_size(w, order)), xn(n);
@@ -282,7 +291,7 @@ TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
           sens::dispatch_width(w, [&](auto W) {
             sens::stepwise::step_map_cpu<decltype(W)::value>(
                 *c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, c.u.data(),
-                sens::default_parameters(*c.dynamics).data(), map.data(), xn.data());
+                sens::default_parameters(*c.dynamics).data(), map.data(), xn.data(), method);
           });
           const double* next = j + 1 < m.rec.size() ? m.rec.x.data() + (j + 1) * n : m.xf.data();
           for (int i = 0; i < n; ++i) {
@@ -298,6 +307,14 @@ TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
       }
     }
   }
+}
+
+TEST(Stepwise, ValuePartsReproduceTheStateIntegrationBitForBit) {
+  expect_value_parts_reproduce_the_state_integration(sens::Method::rk87);
+}
+
+TEST(Stepwise, Verner98ValuePartsReproduceTheStateIntegrationBitForBit) {
+  expect_value_parts_reproduce_the_state_integration(sens::Method::verner98);
 }
 
 TEST(Stepwise, TreeProductEqualsSequentialProduct) {
@@ -418,20 +435,21 @@ TEST(Stepwise, FixedWidthComposeIsComposeMapBitForBit) {
 // mesh with fold_range and compose_map (the GPU's entry functions), the result must be the same
 // bits; this is the CPU half of the device test Cuda.HundredRevolutionsOfTheSeedOrbit's
 // bit-for-bit comparison, with the tail hand-offs active (12 periods, over 2000 steps).
-TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
+void expect_default_chunks_are_the_gpu_arithmetic(sens::Method method) {
   const Case c = all_cases()[0];
   const double tof = 12 * c.tof;
-  const Mesh m = record(c, tof);
+  const Mesh m = record(c, tof, true, method);
   const int n = 6;
   const long steps = m.rec.size();
-  ASSERT_GT(steps, 2000);
+  ASSERT_GT(steps, method == sens::Method::rk87 ? 2000 : 1000);
   const sens_test::OwnedBackend par{sens::backends::parallel::create()};
   for (int order : {1, 2}) {
     const int ms = sens::map_size(n, order);
     std::vector<double> flat(static_cast<std::size_t>(steps) * ms);
     for (long j = 0; j < steps; ++j)
       sens::stepwise::step_map_cpu<6>(*c.dynamics, order, m.rec.t[j], m.rec.h[j], m.rec.x.data() + j * n, nullptr,
-                                      sens::default_parameters(*c.dynamics).data(), flat.data() + j * ms);
+                                      sens::default_parameters(*c.dynamics).data(), flat.data() + j * ms, nullptr,
+                                      method);
     std::vector<double> acc(ms, 0.0), part(ms), tmp(ms), next(ms);
     for (long first = 0; first < steps; first += 16) {
       sens::fold_range(n, order, flat.data() + first * ms, std::min(16L, steps - first), part.data(), tmp.data());
@@ -442,6 +460,7 @@ TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
     sens::stepwise::extract_result(n, 0, order, acc.data(), ref);
     auto p = problem_for(c, order);
     p.tf = tof;
+    p.integrator.method = method;
     for (const std::string threads : {"2", "4"}) {
       p.options = {{"threads", threads}};
       const auto r = run(par, c, p);
@@ -458,6 +477,15 @@ TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
     EXPECT_NE(r24.stm, ref.stm) << "order " << order;
     EXPECT_TRUE(near_rel("stm", r24.stm, ref.stm, 1e-12)) << "order " << order;
   }
+}
+
+TEST(Parallel, DefaultChunksAreTheGpuArithmeticBitForBit) {
+  expect_default_chunks_are_the_gpu_arithmetic(sens::Method::rk87);
+}
+
+// The same with Verner 9(8): `parallel` re-takes the Verner steps (per-step maps of that tableau).
+TEST(Parallel, Verner98DefaultChunksAreTheGpuArithmeticBitForBit) {
+  expect_default_chunks_are_the_gpu_arithmetic(sens::Method::verner98);
 }
 
 TEST(Stepwise, ExtendedMapOfAControlledModelHasIdentityControlRows) {

@@ -176,22 +176,28 @@ TEST(ParallelWide, TenDimensionsWithControls) {
 
 // The run-time-width step map equals the fixed-width one bit for bit where both apply (one
 // evaluation on Dual<8> / HyperDual<8> with w <= 8 directions seeded, against Dual<w>): the
-// property the block equality above rests on.
+// property the block equality above rests on. With either integration method; the two methods'
+// maps of the same step differ.
 TEST(ParallelWide, RuntimeWidthStepMapIsTheFixedWidthOneBitForBit) {
   for (const auto& c : all_cases()) {
     const int n = c.dynamics->state_dim(), w = n + c.dynamics->control_dim();
     const std::vector<double> params = sens::default_parameters(*c.dynamics);
     for (int order : {1, 2}) {
-      sens::stepwise::RuntimeWidthStepMap any(*c.dynamics, order);
-      std::vector<double> a(sens::map_size(w, order)), b(a.size()), xa(n), xb(n);
-      const double h = c.tof / 50;
-      any(0.1, h, c.x0.data(), c.u.data(), params.data(), a.data(), xa.data());
-      sens::dispatch_width(w, [&](auto W) {
-        sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, 0.1, h, c.x0.data(), c.u.data(),
-                                                         params.data(), b.data(), xb.data());
-      });
-      EXPECT_EQ(a, b) << c.name << " order " << order;
-      EXPECT_EQ(xa, xb) << c.name << " order " << order;
+      std::vector<double> previous;
+      for (sens::Method method : sens::all_methods) {
+        sens::stepwise::RuntimeWidthStepMap any(*c.dynamics, order, method);
+        std::vector<double> a(sens::map_size(w, order)), b(a.size()), xa(n), xb(n);
+        const double h = c.tof / 50;
+        any(0.1, h, c.x0.data(), c.u.data(), params.data(), a.data(), xa.data());
+        sens::dispatch_width(w, [&](auto W) {
+          sens::stepwise::step_map_cpu<decltype(W)::value>(*c.dynamics, order, 0.1, h, c.x0.data(), c.u.data(),
+                                                           params.data(), b.data(), xb.data(), method);
+        });
+        EXPECT_EQ(a, b) << c.name << " order " << order << " " << sens::to_string(method);
+        EXPECT_EQ(xa, xb) << c.name << " order " << order << " " << sens::to_string(method);
+        EXPECT_NE(a, previous) << c.name << " order " << order;
+        previous = a;
+      }
     }
   }
 }

@@ -28,13 +28,15 @@ inline const sens::Dynamics& two_body() {
 }
 
 inline sens::Result propagate_variational(const Vec& x0, double tf, int order, double tol = 1e-14,
-                                          const std::map<std::string, std::string>& options = {}) {
+                                          const std::map<std::string, std::string>& options = {},
+                                          sens::Method method = sens::Method::rk87) {
   sens::Problem pb;
   pb.x0 = x0;
   pb.t0 = 0.0;
   pb.tf = tf;
   pb.order = order;
   pb.integrator.rtol = pb.integrator.atol = tol;
+  pb.integrator.method = method;
   pb.options = options;
   return sens::propagate(two_body(), *sens::backends::variational::create(), pb);
 }

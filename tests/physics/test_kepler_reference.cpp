@@ -167,6 +167,36 @@ TEST(VariationalVsKepler, ErrorFallsWithTheTolerance) {
   }
 }
 
+// Verner's 9(8) pair (IntegratorOptions::method) against the same reference: at the same
+// tolerance its STM and STT are as accurate as RK8(7)13M's or better, in fewer steps, and its error
+// falls with the tolerance too.
+TEST(VariationalVsKepler, Verner98AtTheSameToleranceIsAsAccurateInFewerSteps) {
+  const std::array<double, 6> x0 = seed_state_array();
+  for (int revs : {1, 10}) {
+    const double dt = revs * seed_period();
+    const KeplerReference ref = kepler_reference(x0, dt);
+    const sens::Result& rk = seed_run(revs);
+    const sens::Result vr = propagate_variational(seed_state(), dt, 2, 1e-14, {}, sens::Method::verner98);
+    ASSERT_TRUE(sized_and_finite("stm", vr.stm, ref.stm.size()));
+    ASSERT_TRUE(sized_and_finite("stt", vr.stt, ref.stt.size()));
+    const double ek = max_rel_diff(rk.stm, ref.stm), ev = max_rel_diff(vr.stm, ref.stm);
+    const double tk = max_rel_diff(rk.stt, ref.stt), tv = max_rel_diff(vr.stt, ref.stt);
+    std::printf("[kepler] %3d revs, tol 1e-14: stm rk87 %.2e (%ld steps)  verner98 %.2e (%ld steps); stt %.2e / %.2e\n",
+                revs, ek, rk.steps, ev, vr.steps, tk, tv);
+    EXPECT_LT(ev, 2 * ek) << revs << " revs";
+    EXPECT_LT(tv, 2 * tk) << revs << " revs";
+    EXPECT_LT(vr.steps, rk.steps) << revs << " revs";
+  }
+  const double dt = 10 * seed_period();
+  const KeplerReference ref = kepler_reference(x0, dt);
+  const double e12 = max_rel_diff(propagate_variational(seed_state(), dt, 1, 1e-12, {}, sens::Method::verner98).stm,
+                                  ref.stm),
+               e14 = max_rel_diff(propagate_variational(seed_state(), dt, 1, 1e-14, {}, sens::Method::verner98).stm,
+                                  ref.stm);
+  std::printf("[kepler]  10 revs, verner98: stm %.2e at tol 1e-12, %.2e at 1e-14\n", e12, e14);
+  EXPECT_LT(e14, e12 / 10);
+}
+
 // Backwards in time: one revolution back from the seed state.
 TEST(VariationalVsKepler, BackwardOneRevolution) {
   const std::array<double, 6> x0 = seed_state_array();

@@ -55,8 +55,8 @@ Result Backend::run(const Dynamics& d, const Problem& p) const {
   cfg.n = d.state_dim();
   cfg.w = d.state_dim() + d.control_dim();
   cfg.order = p.order;
-  auto pipe = std::make_shared<Pipeline>(m_pools.get(cfg.workers),
-                                         make_step_work(d, p.u.data(), p.params.data(), p.order), cfg);
+  auto pipe = std::make_shared<Pipeline>(
+      m_pools.get(cfg.workers), make_step_work(d, p.u.data(), p.params.data(), p.order, p.integrator.method), cfg);
   // Near the end hand off every tail_nsub steps, once the rest would fit in one sub-trajectory per
   // worker; at multiples of the current length, so that with the defaults (128, 16) every chunk
   // of 16 starts at a multiple of 16, as in `cuda`.

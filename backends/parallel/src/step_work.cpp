@@ -17,9 +17,10 @@ template <int W>
 struct StepMapOf {
   const Dynamics& d;
   int order;
-  StepMapOf(const Dynamics& dyn, int ord) : d(dyn), order(ord) {}
+  Method method;
+  StepMapOf(const Dynamics& dyn, int ord, Method m) : d(dyn), order(ord), method(m) {}
   void operator()(double t, double h, const double* x, const double* u, const double* p, double* out) const {
-    stepwise::step_map_cpu<W>(d, order, t, h, x, u, p, out);
+    stepwise::step_map_cpu<W>(d, order, t, h, x, u, p, out, nullptr, method);
   }
 };
 template <>
@@ -30,10 +31,11 @@ struct StepMapOf<0> : stepwise::RuntimeWidthStepMap {
 template <int W>  // 0: the width at run time
 class Work final : public StepWork {
  public:
-  Work(const Dynamics& d, const double* u, const double* p, int order)
+  Work(const Dynamics& d, const double* u, const double* p, int order, Method method)
       : m_d(d),
         m_u(u),
         m_p(p),
+        m_method(method),
         m_order(order),
         m_n(d.state_dim()),
         m_w(d.state_dim() + d.control_dim()),
@@ -41,7 +43,7 @@ class Work final : public StepWork {
 
   bool chunk_maps(const double* rec, long count, int chunk, std::vector<double>& out,
                   const std::atomic<bool>& stop) const override {
-    StepMapOf<W> step_map(m_d, m_order);
+    StepMapOf<W> step_map(m_d, m_order, m_method);
     auto map_of = [&](long j, double* to) {
       const double* r = rec + j * (m_n + 2);
       step_map(r[0], r[1], r + 2, m_u, m_p, to);
@@ -75,7 +77,7 @@ class Work final : public StepWork {
   }
 
   bool tree_map(const double* rec, long count, std::vector<double>& out, const std::atomic<bool>& stop) const override {
-    StepMapOf<W> step_map(m_d, m_order);
+    StepMapOf<W> step_map(m_d, m_order, m_method);
     stepwise::TreeReducer red(m_w, m_order);
     std::vector<double> map(static_cast<std::size_t>(m_ms));
     for (long j = 0; j < count; ++j) {
@@ -107,16 +109,18 @@ class Work final : public StepWork {
   const Dynamics& m_d;
   const double* m_u;
   const double* m_p;
+  Method m_method;
   int m_order, m_n, m_w, m_ms;
 };
 
 }  // namespace
 
-std::unique_ptr<StepWork> make_step_work(const Dynamics& d, const double* u, const double* p, int order) {
+std::unique_ptr<StepWork> make_step_work(const Dynamics& d, const double* u, const double* p, int order,
+                                         Method method) {
   const int w = d.state_dim() + d.control_dim();
-  if (w > SENS_MAX_WIDTH) return std::make_unique<Work<0>>(d, u, p, order);
+  if (w > SENS_MAX_WIDTH) return std::make_unique<Work<0>>(d, u, p, order, method);
   return dispatch_width(w, [&](auto width) -> std::unique_ptr<StepWork> {
-    return std::make_unique<Work<decltype(width)::value>>(d, u, p, order);
+    return std::make_unique<Work<decltype(width)::value>>(d, u, p, order, method);
   });
 }
 

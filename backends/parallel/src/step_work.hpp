@@ -13,6 +13,7 @@
 #include <memory>
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
+#include <sens/integrator/options.hpp>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
@@ -39,8 +40,10 @@ class StepWork {
   virtual void fold(std::vector<double>& acc, std::vector<double>& tmp, const double* maps, long count) const = 0;
 };
 
-// The arithmetic for the model's width n + m (any width >= 1); u and p must outlive it.
-[[nodiscard]] std::unique_ptr<StepWork> make_step_work(const Dynamics& d, const double* u, const double* p, int order);
+// The arithmetic for the model's width n + m (any width >= 1) and the propagation's method; u and
+// p must outlive it.
+[[nodiscard]] std::unique_ptr<StepWork> make_step_work(const Dynamics& d, const double* u, const double* p, int order,
+                                                       Method method = Method::rk87);
 
 }  // namespace backends::parallel
 SENS_END_NAMESPACE

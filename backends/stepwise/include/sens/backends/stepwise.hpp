@@ -11,7 +11,8 @@
 // sens/sensitivity/compose.hpp, which also documents the D = phi - I storage and the extended
 // variables z = (x, u) of constant controls).
 //
-// Integrating Eq. 2-3 alongside the state through one RK8(7)13M step, with the right-hand side
+// Integrating Eq. 2-3 alongside the state through one Runge-Kutta step of the run's method (the
+// tableau T, a template parameter: Rk87Tableau, the default, or Verner98Tableau), with the right-hand side
 // evaluated at a dual (order 1) or hyper-dual (order 2) point seeded with (Phi, Psi) = (I, 0), is
 // the same arithmetic as taking that step on dual / hyper-dual numbers: both compute each stage
 // combination y = x + h sum_q w_q k_q component by component, in the same order, and the
@@ -42,7 +43,7 @@
 SENS_BEGIN_NAMESPACE
 namespace stepwise {
 
-// Storage of one step map in the scalar S: x (n), u (m), the stages k (13 n), the stage state y
+// Storage of one step map in the scalar S: x (n), u (m), the stages k (T::stages n), the stage state y
 // (n) and the increment dx (n) (fixed-size arrays on the device, vectors on the host beyond
 // SENS_MAX_WIDTH).
 template <class S>
@@ -66,13 +67,13 @@ struct BoundControls {
 
 // One step in the scalar S from x seeded as `seeds` says (inputs 0..n-1: x, n..w-1: u);
 // s.dx gets the increment x_new - x.
-template <class S, class F>
+template <class T, class S, class F>
 SENS_HD inline void seeded_step(F& f, const diff::Seeds& seeds, int n, int w, double t, double h, const double* x,
                                 const double* u, const StepScratch<S>& s) {
   diff::seed(seeds, x, 0, n, s.xs);
   diff::seed(seeds, u, n, w - n, s.us);
   BoundControls<F, S> g{f, s.us};
-  rk87::step_increment(g, n, t, h, static_cast<const S*>(s.xs), s.dx, s.k, s.y);
+  rk87::step_increment<T>(g, n, t, h, static_cast<const S*>(s.xs), s.dx, s.k, s.y);
 }
 
 }  // namespace detail
@@ -80,14 +81,15 @@ SENS_HD inline void seeded_step(F& f, const diff::Seeds& seeds, int n, int w, do
 // Order 1: the STM of step j in the extended variables, as D = phi - I (compose.hpp), for
 // n state components and m = w - n constant controls u. W is the dual width of one evaluation:
 // W >= w takes one, below that first-order blocks of W <= SENS_MAX_WIDTH inputs.
-// d_out: w*w doubles. x_next (optional, may be nullptr): the value part, = the CPU's state.
-template <int W, class F>
+// d_out: w*w doubles. x_next (optional, may be nullptr): the value part, = the CPU's state. T: the
+// tableau of the run's method.
+template <int W, class T = Rk87Tableau, class F>
 SENS_HD inline void step_map1(F& f, int n, int w, double t, double h, const double* x, const double* u, double* d_out,
                               double* x_next, const StepScratch<Dual<W>>& s) {
   const int blocks = w <= W ? 1 : diff::first_order_blocks(w);
   for (int b = 0; b < blocks; ++b) {
     const diff::Seeds seeds = w <= W ? diff::Seeds::all(w) : diff::first_order_block(w, b);
-    detail::seeded_step(f, seeds, n, w, t, h, x, u, s);
+    detail::seeded_step<T>(f, seeds, n, w, t, h, x, u, s);
     diff::scatter_first(seeds, static_cast<const Dual<W>*>(s.dx), n, d_out, w);
   }
   for (int i = 0; i < n; ++i)
@@ -99,7 +101,7 @@ SENS_HD inline void step_map1(F& f, int n, int w, double t, double h, const doub
 // Order 2: the STM (as D) and the STT of step j in the extended variables; map_out holds
 // map_size(w, 2) doubles (D, then psi). W: the hyper-dual width of one evaluation (W >= w: one;
 // below, second-order blocks, which need W == SENS_MAX_WIDTH).
-template <int W, class F>
+template <int W, class T = Rk87Tableau, class F>
 SENS_HD inline void step_map2(F& f, int n, int w, double t, double h, const double* x, const double* u, double* map_out,
                               double* x_next, const StepScratch<HyperDual<W>>& s) {
   double* d = map_out;
@@ -107,7 +109,7 @@ SENS_HD inline void step_map2(F& f, int n, int w, double t, double h, const doub
   const int blocks = w <= W ? 1 : diff::second_order_blocks(w);
   for (int b = 0; b < blocks; ++b) {
     const diff::Seeds seeds = w <= W ? diff::Seeds::all(w) : diff::second_order_block(w, b);
-    detail::seeded_step(f, seeds, n, w, t, h, x, u, s);
+    detail::seeded_step<T>(f, seeds, n, w, t, h, x, u, s);
     diff::scatter_first(seeds, static_cast<const HyperDual<W>*>(s.dx), n, d, w);
     diff::scatter_second(seeds, static_cast<const HyperDual<W>*>(s.dx), n, psi, w);
   }
@@ -121,17 +123,17 @@ SENS_HD inline void step_map2(F& f, int n, int w, double t, double h, const doub
 
 // The same maps with their scratch on the stack, for n <= NMAX and w <= W (one evaluation): the
 // GPU's kernels and the fixed-width host path.
-template <int NMAX, int W, class F>
+template <int NMAX, int W, class T = Rk87Tableau, class F>
 SENS_HD inline void step_map1(F& f, int n, int w, double t, double h, const double* x, const double* u, double* d_out,
                               double* x_next) {
-  Dual<W> xs[NMAX], us[W], k[13 * NMAX], y[NMAX], dx[NMAX];
-  step_map1<W>(f, n, w, t, h, x, u, d_out, x_next, StepScratch<Dual<W>>{xs, us, k, y, dx});
+  Dual<W> xs[NMAX], us[W], k[T::stages * NMAX], y[NMAX], dx[NMAX];
+  step_map1<W, T>(f, n, w, t, h, x, u, d_out, x_next, StepScratch<Dual<W>>{xs, us, k, y, dx});
 }
-template <int NMAX, int W, class F>
+template <int NMAX, int W, class T = Rk87Tableau, class F>
 SENS_HD inline void step_map2(F& f, int n, int w, double t, double h, const double* x, const double* u, double* map_out,
                               double* x_next) {
-  HyperDual<W> xs[NMAX], us[W], k[13 * NMAX], y[NMAX], dx[NMAX];
-  step_map2<W>(f, n, w, t, h, x, u, map_out, x_next, StepScratch<HyperDual<W>>{xs, us, k, y, dx});
+  HyperDual<W> xs[NMAX], us[W], k[T::stages * NMAX], y[NMAX], dx[NMAX];
+  step_map2<W, T>(f, n, w, t, h, x, u, map_out, x_next, StepScratch<HyperDual<W>>{xs, us, k, y, dx});
 }
 
 }  // namespace stepwise

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <sens/backends/stepwise.hpp>
 #include <sens/dynamics.hpp>
+#include <sens/integrator/methods.hpp>
 #include <sens/scalar_family.hpp>
 #include <sens/sensitivity/compose.hpp>
 #include <vector>
@@ -51,17 +52,21 @@ inline bool fewer_steps_left_than(double t0, double tf, double t_next, long reco
   return mean_h != 0.0 && (tf - t_next) / mean_h < horizon;
 }
 
-// Per-step map of one recorded step, on the CPU, width W known at compile time.
+// Per-step map of one recorded step of the method `method`, on the CPU, width W known at compile
+// time.
 template <int W>
 void step_map_cpu(const Dynamics& d, int order, double t, double h, const double* x, const double* u, const double* p,
-                  double* map_out, double* x_next = nullptr) {
+                  double* map_out, double* x_next = nullptr, Method method = Method::rk87) {
   DynamicsRhs f{d, p};
   const int n = d.state_dim(), w = n + d.control_dim();
-  if (order == 2) {
-    step_map2<W, W>(f, n, w, t, h, x, u, map_out, x_next);
-  } else {
-    step_map1<W, W>(f, n, w, t, h, x, u, map_out, x_next);
-  }
+  with_tableau(method, [&](auto tab) {
+    using T = decltype(tab);
+    if (order == 2) {
+      step_map2<W, W, T>(f, n, w, t, h, x, u, map_out, x_next);
+    } else {
+      step_map1<W, W, T>(f, n, w, t, h, x, u, map_out, x_next);
+    }
+  });
 }
 
 // Per-step maps of recorded steps at any extended width w, on the CPU: the StepScratch overloads
@@ -72,9 +77,10 @@ void step_map_cpu(const Dynamics& d, int order, double t, double h, const double
 // below that step_map_cpu<W> keeps everything on the stack.
 class RuntimeWidthStepMap {
  public:
-  RuntimeWidthStepMap(const Dynamics& d, int order)
+  RuntimeWidthStepMap(const Dynamics& d, int order, Method method = Method::rk87)
       : m_d(d),
         m_order(order),
+        m_method(method),
         m_n(d.state_dim()),
         m_w(d.state_dim() + d.control_dim()),
         m_d1(order == 2 ? 0 : scratch_size()),
@@ -85,24 +91,31 @@ class RuntimeWidthStepMap {
   void operator()(double t, double h, const double* x, const double* u, const double* p, double* map_out,
                   double* x_next = nullptr) {
     DynamicsRhs f{m_d, p};
-    if (m_order == 2) {
-      step_map2<SENS_MAX_WIDTH>(f, m_n, m_w, t, h, x, u, map_out, x_next, carve(m_d2));
-    } else {
-      step_map1<SENS_MAX_WIDTH>(f, m_n, m_w, t, h, x, u, map_out, x_next, carve(m_d1));
-    }
+    with_tableau(m_method, [&](auto tab) {
+      using T = decltype(tab);
+      if (m_order == 2) {
+        step_map2<SENS_MAX_WIDTH, T>(f, m_n, m_w, t, h, x, u, map_out, x_next, carve<T>(m_d2));
+      } else {
+        step_map1<SENS_MAX_WIDTH, T>(f, m_n, m_w, t, h, x, u, map_out, x_next, carve<T>(m_d1));
+      }
+    });
   }
 
  private:
-  // x (n), u (m), the 13 stages (13 n), the stage state (n) and the increment (n).
-  [[nodiscard]] std::size_t scratch_size() const { return static_cast<std::size_t>(16 * m_n + (m_w - m_n)); }
-  template <class S>
+  // x (n), u (m), the stages (at most 16 n), the stage state (n) and the increment (n).
+  [[nodiscard]] std::size_t scratch_size() const {
+    return static_cast<std::size_t>((Verner98Tableau::stages + 3) * m_n + (m_w - m_n));
+  }
+  template <class T, class S>
   StepScratch<S> carve(std::vector<S>& buf) const {
     S* b = buf.data();
-    return {b, b + m_n, b + m_w, b + m_w + 13 * m_n, b + m_w + 14 * m_n};
+    return {b, b + m_n, b + m_w, b + m_w + T::stages * m_n, b + m_w + (T::stages + 1) * m_n};
   }
 
   const Dynamics& m_d;
-  int m_order, m_n, m_w;
+  int m_order;
+  Method m_method;
+  int m_n, m_w;
   std::vector<Dual<SENS_MAX_WIDTH>> m_d1;
   std::vector<HyperDual<SENS_MAX_WIDTH>> m_d2;
 };
