@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sens/elements.hpp>
 #include <sens/error.hpp>
+#include <sens/integrator/methods.hpp>
 
 namespace sens::cli {
 
@@ -118,6 +119,10 @@ void add_problem_options(CLI::App& cmd, ProblemArgs& a, bool allow_order0) {
       ->check(CLI::Range(allow_order0 ? 0 : 1, 2));
   cmd.add_option("--rtol", a.rtol, "relative tolerance (default 1e-14)");
   cmd.add_option("--atol", a.atol, "absolute tolerance (default 1e-14)");
+  cmd.add_option("--method", a.method,
+                 fmt::format("integration method: {} (default rk87, Prince-Dormand RK8(7)13M; verner98: Verner's "
+                             "9(8) pair)",
+                             method_names_text()));
   cmd.add_option("--max-steps", a.max_steps, "limit on accepted + rejected steps (default 50000000)");
   cmd.add_option("--param", a.params, "model parameter NAME=VALUE (repeatable)");
   cmd.add_option("--option", a.options, "backend option KEY=VALUE (repeatable)");
@@ -170,6 +175,11 @@ Problem build_problem(const Dynamics& d, const ProblemArgs& a) {
   p.integrator.atol = parse_number(a.atol, "--atol");
   if (!(p.integrator.rtol > 0)) refuse(fmt::format("--rtol must be positive, but {} was given", a.rtol));
   if (!(p.integrator.atol > 0)) refuse(fmt::format("--atol must be positive, but {} was given", a.atol));
+  if (const auto m = method_from_string(a.method)) {
+    p.integrator.method = *m;
+  } else {
+    refuse(fmt::format("--method: unknown integration method '{}'; the methods are {}", a.method, method_names_text()));
+  }
   if (!a.max_steps.empty()) p.integrator.max_steps = parse_count(a.max_steps, "--max-steps");
   p.options = parse_key_values(a.options, "--option");
   if (!a.state.empty() && !a.elements.empty()) refuse("give either --state or --elements, not both");

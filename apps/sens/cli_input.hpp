@@ -30,6 +30,7 @@ struct ProblemArgs {
   std::string state, elements, control;
   std::string tof, t0 = "0";
   std::string rtol = "1e-14", atol = "1e-14";
+  std::string method = "rk87";  // --method NAME (sens/integrator/methods.hpp)
   std::string max_steps;
   int order = 1;
   bool progress = false;
@@ -54,7 +55,8 @@ void refuse_foreign_options(const std::vector<ForeignOption>& list, const std::s
 
 // Builds the Problem: the model's parameters from their defaults and --param, x0 from --state or
 // --elements (which needs a cartesian_mu model), tf = t0 + tof (a nonzero tof below the resolution
-// of t0 is refused), the tolerances, --max-steps and the backend options.
+// of t0 is refused), the tolerances, the integration method (--method), --max-steps and the
+// backend options.
 Problem build_problem(const Dynamics& dynamics, const ProblemArgs& args);
 
 }  // namespace sens::cli

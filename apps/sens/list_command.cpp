@@ -6,6 +6,7 @@
 #include <exception>
 #include <nlohmann/json.hpp>
 #include <sens/error.hpp>
+#include <sens/integrator/methods.hpp>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,9 @@ struct ListCommand {
 
 std::shared_ptr<ListCommand> add_list_command(CLI::App& app) {
   auto c = std::make_shared<ListCommand>();
-  c->cmd = app.add_subcommand("list", "list the model and backend plugins found on the search path");
+  c->cmd = app.add_subcommand("list",
+                              "list the model and backend plugins found on the search path, and the integration "
+                              "methods (--method)");
   c->cmd->add_flag("--json", c->json, "print JSON");
   return c;
 }
@@ -81,12 +84,31 @@ void describe_backend(const Registry& reg, const PluginInfo& info, json& j, std:
                       otext.empty() ? "" : " options" + otext, printable(info.description));
 }
 
+// The integration methods every backend takes (--method), the default first.
+void describe_methods(json& out, std::string& text) {
+  for (Method m : all_methods) {
+    with_tableau(m, [&](auto tab) {
+      using T = decltype(tab);
+      out["methods"].push_back({{"name", to_string(m)},
+                                {"description", method_description(m)},
+                                {"stages", T::stages},
+                                {"order", T::order},
+                                {"embedded_order", T::embedded_order},
+                                {"default", m == IntegratorOptions{}.method}});
+    });
+    text += fmt::format("  method   {:<18} -- {}\n", to_string(m), method_description(m));
+  }
+}
+
 }  // namespace
 
 int run_list_command(const Registry& reg, const ListCommand& cmd) {
   PluginScan scan = reg.scan();
-  json out = {
-      {"models", json::array()}, {"backends", json::array()}, {"shadowed", json::array()}, {"problems", json::array()}};
+  json out = {{"models", json::array()},
+              {"backends", json::array()},
+              {"methods", json::array()},
+              {"shadowed", json::array()},
+              {"problems", json::array()}};
   std::string text;
   for (const auto& info : scan.plugins) {
     json j = {{"name", info.name}, {"description", info.description}, {"path", info.path.string()}};
@@ -101,6 +123,7 @@ int run_list_command(const Registry& reg, const ListCommand& cmd) {
       scan.problems.push_back({info.path, "loading it threw something that is not an exception"});
     }
   }
+  describe_methods(out, text);
   for (const auto& s : scan.shadowed) {
     out["shadowed"].push_back({{"kind", to_string(s.kind)},
                                {"name", s.name},

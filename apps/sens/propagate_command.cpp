@@ -7,6 +7,7 @@
 #include <sens/batch.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
+#include <sens/integrator/methods.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -158,6 +159,7 @@ int run_propagate_batch(const Registry& reg, const PropagateCommand& cmd, const 
     if (!base.u.empty()) j["u"] = base.u;
     j["rtol"] = base.integrator.rtol;
     j["atol"] = base.integrator.atol;
+    j["method"] = to_string(base.integrator.method);
     j["max_steps"] = base.integrator.max_steps;
     if (!base.wrt.empty()) j["wrt"] = base.wrt;
     if (!base.times.empty()) j["times"] = base.times;

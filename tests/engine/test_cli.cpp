@@ -67,7 +67,7 @@ TEST(Cli, ListJson) {
   EXPECT_EQ(r.err, "");
   const json j = parse_json(r.out);
   ASSERT_TRUE(j.is_object());
-  EXPECT_EQ(keys_of(j), (std::set<std::string>{"models", "backends", "shadowed", "problems"}));
+  EXPECT_EQ(keys_of(j), (std::set<std::string>{"models", "backends", "methods", "shadowed", "problems"}));
   EXPECT_TRUE(j["shadowed"].empty()) << j["shadowed"].dump();
   EXPECT_TRUE(j["problems"].empty()) << j["problems"].dump();
   const json* two_body = nullptr;
@@ -92,6 +92,64 @@ TEST(Cli, ListJson) {
   ASSERT_EQ((*variational)["options"].size(), 1u);
   EXPECT_EQ((*variational)["options"][0]["name"], "rhs");
   EXPECT_EQ((*variational)["options"][0]["default"], "directional");
+  // The integration methods (--method), the default first.
+  ASSERT_EQ(j["methods"].size(), 2u) << j["methods"].dump();
+  EXPECT_EQ(j["methods"][0]["name"], "rk87");
+  EXPECT_EQ(j["methods"][0]["default"], true);
+  EXPECT_EQ(j["methods"][0]["stages"], 13);
+  EXPECT_EQ(j["methods"][0]["order"], 8);
+  EXPECT_EQ(j["methods"][1]["name"], "verner98");
+  EXPECT_EQ(j["methods"][1]["default"], false);
+  EXPECT_EQ(j["methods"][1]["stages"], 16);
+  EXPECT_EQ(j["methods"][1]["order"], 9);
+  EXPECT_EQ(j["methods"][1]["embedded_order"], 8);
+}
+
+TEST(Cli, ListTextShowsTheMethods) {
+  TempDir dir;
+  const CliRun r = run_cli({"list"}, dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("method   rk87"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("method   verner98"), std::string::npos) << r.out;
+}
+
+// --method verner98: the library's result with IntegratorOptions::method = verner98, bit for bit,
+// and not RK8(7)13M's.
+TEST(Cli, PropagateWithMethodVerner98IsTheLibrarysVerner98Run) {
+  TempDir dir;
+  const CliRun r = run_cli(
+      propagate_two_body({"--elements", seed_elements, "--tof", "7000", "--method", "verner98", "--json", "out.json"}),
+      dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json(read_file(dir / "out.json"));
+  const Registry reg({plugin_dir});
+  const auto d = reg.load_model("two_body");
+  const auto b = reg.load_backend("variational");
+  Problem p;
+  p.x0 = sens_test::seed_state();
+  p.tf = 7000.0;
+  p.order = 1;
+  p.integrator.method = Method::verner98;
+  const Result verner = sens::propagate(*d, *b, p);
+  expect_vector_bits(j["xf"], verner.xf, "xf");
+  EXPECT_EQ(j["steps"].get<long>(), verner.steps);
+  p.integrator.method = Method::rk87;
+  const Result rk87 = sens::propagate(*d, *b, p);
+  EXPECT_NE(j["steps"].get<long>(), rk87.steps);
+  // --method rk87 is the default.
+  const CliRun d87 = run_cli(
+      propagate_two_body({"--elements", seed_elements, "--tof", "7000", "--method", "rk87", "--json", "rk87.json"}),
+      dir.path());
+  ASSERT_EQ(d87.exit_code, 0) << d87.err;
+  expect_vector_bits(parse_json(read_file(dir / "rk87.json"))["xf"], rk87.xf, "xf (rk87)");
+}
+
+TEST(Cli, ValidateTakesTheMethod) {
+  TempDir dir;
+  const CliRun r = run_cli({"validate", "--model", "two_body", "--backends", "variational,dual", "--elements",
+                            seed_elements, "--tof", "7000", "--method", "verner98"},
+                           dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
 // ---- propagate ----------------------------------------------------------------------------------
@@ -517,6 +575,13 @@ std::vector<BadInput> bad_inputs() {
        {"validate", "--model", "two_body", "--backend", "dual", "--backends", "variational", "--state", leo_state,
         "--tof", "600", "--json", "out.json"},
        {"--backend is an option of `sens propagate`, not of `sens validate`; validate takes --backends B1,B2,..."}},
+      {"unknown_method",
+       propagate_with({"--method", "rk45"}),
+       {"--method: unknown integration method 'rk45'; the methods are rk87, verner98"}},
+      {"unknown_method_in_validate",
+       {"validate", "--model", "two_body", "--backends", "variational", "--state", leo_state, "--tof", "600",
+        "--method", "Verner98", "--json", "out.json"},
+       {"--method: unknown integration method 'Verner98'; the methods are rk87, verner98"}},
       {"max_steps_zero",
        propagate_with({"--max-steps", "0"}),
        {"--max-steps must be a positive integer, but '0' was given"}},
