@@ -27,11 +27,13 @@ if(SENS_HAVE_CUDA)
     "sens/model.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/model.hpp"
     "sens/integrator/options.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/integrator/options.hpp"
     "sens/integrator/rk87_tableau.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/integrator/rk87_tableau.hpp"
+    "sens/integrator/verner98_tableau.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/integrator/verner98_tableau.hpp"
     "sens/integrator/rk87_core.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/integrator/rk87_core.hpp"
     "sens/diff/seeds.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/diff/seeds.hpp"
     "sens/sensitivity/compose.hpp=${PROJECT_SOURCE_DIR}/core/include/sens/sensitivity/compose.hpp"
     "sens/backends/stepwise.hpp=${CMAKE_CURRENT_SOURCE_DIR}/stepwise/include/sens/backends/stepwise.hpp"
     "sens/cuda/step_args.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_args.hpp"
+    "sens/cuda/tableau_of.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/tableau_of.hpp"
     "sens/cuda/step_maps.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_maps.cuh"
     "sens/cuda/batch_kernel.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/batch_kernel.hpp"
     "sens/cuda/batch.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/batch.cuh")

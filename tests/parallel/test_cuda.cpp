@@ -16,6 +16,7 @@
 #include <sens/backends/parallel.hpp>
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
+#include <sens/integrator/methods.hpp>
 
 #include "cases.hpp"
 #include "sens_test/owned_backend.hpp"
@@ -49,6 +50,33 @@ TEST(CudaNvrtc, CompilesTheKernelsOfEveryModelForSm90WithoutADevice) {
       EXPECT_GT(size, 0) << c.name;
       std::cout << "[ nvrtc ] " << c.name << " order " << order << ": cubin " << size << " bytes; ptxas: " << log
                 << "\n";
+    }
+  }
+}
+
+// The kernels for Verner 9(8): the generated source selects its tableau (SENS_CUDA_METHOD 1), so
+// the module has another source and cache name than RK8(7)13M's, and it compiles (two_body at
+// order 1; every model and order with SENS_TEST_NVRTC_ALL=1).
+TEST(CudaNvrtc, CompilesTheVerner98Kernels) {
+  const bool all = std::getenv("SENS_TEST_NVRTC_ALL") != nullptr;
+  for (const auto& c : all_cases()) {
+    if (!all && c.name != "two_body") continue;
+    const std::string src = sens::backends::cuda::kernel_source(*c.dynamics, 1, sens::Method::verner98);
+    EXPECT_NE(src.find("#define SENS_CUDA_METHOD 1"), std::string::npos) << src;
+    EXPECT_NE(sens::backends::cuda::kernel_source(*c.dynamics, 1).find("#define SENS_CUDA_METHOD 0"),
+              std::string::npos);
+    for (int order : {1, 2}) {
+      if (order == 2 && !all) continue;
+      std::string log;
+      long size = 0;
+      try {
+        size = sens::backends::cuda::compile_only(*c.dynamics, order, 90, &log, true, sens::Method::verner98);
+      } catch (const sens::Error& e) {
+        ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
+      }
+      EXPECT_GT(size, 0) << c.name;
+      std::cout << "[ nvrtc verner98 ] " << c.name << " order " << order << ": cubin " << size
+                << " bytes; ptxas: " << log << "\n";
     }
   }
 }
@@ -189,13 +217,14 @@ TEST(CudaNoDevice, PropagateSaysThatNoDeviceIsPresent) {
   }
 }
 
-TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
+void expect_cuda_agrees_with_dual_and_variational(sens::Method method) {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
   const sens_test::OwnedBackend var{sens::backends::variational::create()};
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
       auto p = problem_for(c, order);
+      p.integrator.method = method;
       const auto ref = sens::propagate(*c.dynamics, forward_mode_backend(order), p);
       const auto rv = sens::propagate(*c.dynamics, var, p);
       p.options = {{"nsub", "32"}, {"block", "64"}};
@@ -205,6 +234,15 @@ TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
       for (const auto& d : rc.diagnostics) std::cout << "[ diag ] " << c.name << ": " << d << "\n";
     }
   }
+}
+
+TEST(Cuda, AgreesWithDualAndVariationalOnEveryModel) {
+  expect_cuda_agrees_with_dual_and_variational(sens::Method::rk87);
+}
+
+// IntegratorOptions::method = verner98: the kernels of the Verner tableau re-take the Verner steps.
+TEST(Cuda, Verner98AgreesWithDualAndVariationalOnEveryModel) {
+  expect_cuda_agrees_with_dual_and_variational(sens::Method::verner98);
 }
 
 TEST(Cuda, SubTrajectoryBoundaries) {
@@ -281,7 +319,7 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
   }
 }
 
-TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
+void expect_per_step_maps_match_the_cpu(sens::Method method) {
   SENS_REQUIRE_DEVICE();
   std::mt19937_64 rng(20261213);
   for (const auto& c : all_cases()) {
@@ -298,8 +336,8 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
     }
     for (int order : {1, 2}) {
       std::vector<double> xn_gpu;
-      const auto gpu = sens::backends::cuda::device_step_maps(*c.dynamics, order, rec, c.u,
-                                                              sens::default_parameters(*c.dynamics), 0, &xn_gpu);
+      const auto gpu = sens::backends::cuda::device_step_maps(
+          *c.dynamics, order, rec, c.u, sens::default_parameters(*c.dynamics), 0, &xn_gpu, method);
       const int ms = sens::map_size(w, order);
       ASSERT_EQ(gpu.size(), static_cast<std::size_t>(count * ms)) << c.name << " order " << order;
       std::vector<double> cpu(gpu.size()), xn_cpu(static_cast<std::size_t>(count) * n);
@@ -307,7 +345,7 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
         sens::dispatch_width(w, [&](auto W) {
           sens::stepwise::step_map_cpu<decltype(W)::value>(
               *c.dynamics, order, rec[j * (n + 2)], rec[j * (n + 2) + 1], &rec[j * (n + 2) + 2], c.u.data(),
-              sens::default_parameters(*c.dynamics).data(), &cpu[j * ms], &xn_cpu[j * n]);
+              sens::default_parameters(*c.dynamics).data(), &cpu[j * ms], &xn_cpu[j * n], method);
         });
       double worst = 0;
       for (long j = 0; j < count; ++j) {
@@ -316,8 +354,8 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
         worst = nan_max(worst, max_rel_diff(a, b));
       }
       const double xdiff = max_rel_diff(xn_gpu, xn_cpu);
-      std::cout << "[ cpu/gpu ] " << c.name << " order " << order << ": max rel diff of per-step maps " << worst
-                << ", of x_next " << xdiff << "\n";
+      std::cout << "[ cpu/gpu ] " << sens::to_string(method) << " " << c.name << " order " << order
+                << ": max rel diff of per-step maps " << worst << ", of x_next " << xdiff << "\n";
       EXPECT_LE(worst, 1e-13) << c.name << " order " << order;  // NaN (nan_max) fails
       if (c.name == "two_body" || c.name == "two_body_j2" || c.name == "cr3bp") {
         EXPECT_TRUE(near_rel("x_next", xn_gpu, xn_cpu, 0.0))
@@ -329,5 +367,9 @@ TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) {
     }
   }
 }
+
+TEST(Cuda, PerStepMapsMatchTheCpuOnRandomStates) { expect_per_step_maps_match_the_cpu(sens::Method::rk87); }
+
+TEST(Cuda, Verner98PerStepMapsMatchTheCpuOnRandomStates) { expect_per_step_maps_match_the_cpu(sens::Method::verner98); }
 
 }  // namespace

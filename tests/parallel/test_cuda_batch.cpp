@@ -23,6 +23,7 @@
 #include <sens/backends/cuda.hpp>
 #include <sens/backends/cuda_batch.hpp>
 #include <sens/batch.hpp>
+#include <sens/integrator/methods.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -80,6 +81,31 @@ TEST(CudaBatchNvrtc, CompilesTheBatchKernelOfEveryModelForSm90WithoutADevice) {
   }
 }
 
+// The batch kernel for Verner 9(8) (SENS_CUDA_METHOD 1): another source than RK8(7)13M's, and it
+// compiles (two_body, order 1; the other models and orders with SENS_TEST_NVRTC_ALL=1).
+TEST(CudaBatchNvrtc, CompilesTheVerner98BatchKernel) {
+  const bool all = std::getenv("SENS_TEST_NVRTC_ALL") != nullptr;
+  for (const auto& c : all_cases()) {
+    if (!all && c.name != "two_body") continue;
+    const std::string src = sens::backends::cuda::batch_kernel_source(*c.dynamics, 1, sens::Method::verner98);
+    EXPECT_NE(src.find("#define SENS_CUDA_METHOD 1"), std::string::npos) << src;
+    EXPECT_NE(src, sens::backends::cuda::batch_kernel_source(*c.dynamics, 1));
+    for (int order : {1, 2}) {
+      if (order == 2 && !all) continue;
+      std::string log;
+      long size = 0;
+      try {
+        size = sens::backends::cuda::compile_batch_only(*c.dynamics, order, 90, &log, true, sens::Method::verner98);
+      } catch (const sens::Error& e) {
+        ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
+      }
+      EXPECT_GT(size, 0) << c.name;
+      std::cout << "[ nvrtc batch verner98 ] " << c.name << " order " << order << ": cubin " << size << " bytes"
+                << resource_lines(log) << "\n";
+    }
+  }
+}
+
 // With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with the batch
 // kernels (SENS_CUDA_PRECOMPILE_ONLY=<model>:<order> for one), as bench/device/run.sh does.
 TEST(CudaBatchNvrtc, PopulateCacheWhenAsked) {
@@ -116,11 +142,12 @@ sens::Result cpu_reference(const Case& c, const sens::Problem& p) {
 }
 
 // The batch kernel's worker run on the CPU over the packed rows, by `threads` workers sharing one
-// counter (the device's atomicAdd), and the results assembled as run_batch does.
-template <class Model, int ORDER>
+// counter (the device's atomicAdd), and the results assembled as run_batch does. T: the tableau of
+// the rows' integration method (the device compiles it into the module).
+template <class Model, int ORDER, class T>
 std::vector<sens::Result> emulate(const sens::Dynamics& d, const std::vector<sens::Problem>& rows, int threads) {
   constexpr int n = Model::state_dim, w = n + Model::control_dim;
-  using Worker = sens::cuda_kernels::BatchWorker<Model, n, w, ORDER>;
+  using Worker = sens::cuda_kernels::BatchWorker<Model, n, w, ORDER, T>;
   const std::size_t count = rows.size();
   const int rd = batch::row_doubles(d), od = batch::out_doubles(d, ORDER);
   std::vector<double> in(count * rd), out(count * od, std::numeric_limits<double>::quiet_NaN());
@@ -154,7 +181,10 @@ std::vector<sens::Result> emulate_case(const Case& c, const std::vector<sens::Pr
   using namespace sens::models;
   const int order = rows.front().order;
   auto go = [&]<class M>(M*) {
-    return order == 1 ? emulate<M, 1>(*c.dynamics, rows, threads) : emulate<M, 2>(*c.dynamics, rows, threads);
+    return sens::with_tableau(rows.front().integrator.method, [&](auto tab) {
+      using T = decltype(tab);
+      return order == 1 ? emulate<M, 1, T>(*c.dynamics, rows, threads) : emulate<M, 2, T>(*c.dynamics, rows, threads);
+    });
   };
   if (c.name == "two_body") return go(static_cast<TwoBody*>(nullptr));
   if (c.name == "two_body_j2") return go(static_cast<TwoBodyJ2*>(nullptr));
@@ -188,11 +218,12 @@ void expect_bitwise(const sens::Result& a, const sens::Result& ref, const std::s
 // The worker of the GPU threads, run on the CPU, with the host's packing and assembly: `dual` and
 // `hyperdual` bit for bit on every model (+ - * / and the libm functions are the same here), with
 // three workers taking rows from one counter as the GPU threads do.
-TEST(CudaBatchHost, TheKernelsWorkerOnTheCpuIsDualAndHyperdualBitForBit) {
+void expect_worker_is_dual_and_hyperdual(sens::Method method, int scale) {
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
-      const int count = order == 1 ? 12 : (c.name == "two_body" ? 6 : 3);
-      const auto rows = perturbed_rows(c, order, count);
+      const int count = std::max(1, (order == 1 ? 12 : (c.name == "two_body" ? 6 : 3)) / scale);
+      auto rows = perturbed_rows(c, order, count);
+      for (auto& p : rows) p.integrator.method = method;
       const auto got = emulate_case(c, rows, 3);
       ASSERT_EQ(got.size(), rows.size());
       for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -202,6 +233,16 @@ TEST(CudaBatchHost, TheKernelsWorkerOnTheCpuIsDualAndHyperdualBitForBit) {
       }
     }
   }
+}
+
+TEST(CudaBatchHost, TheKernelsWorkerOnTheCpuIsDualAndHyperdualBitForBit) {
+  expect_worker_is_dual_and_hyperdual(sens::Method::rk87, 1);
+}
+
+// The same worker compiled for Verner 9(8) (BatchWorker's tableau): `dual` and `hyperdual` run with
+// IntegratorOptions::method = verner98, bit for bit.
+TEST(CudaBatchHost, TheVerner98WorkerOnTheCpuIsDualAndHyperdualBitForBit) {
+  expect_worker_is_dual_and_hyperdual(sens::Method::verner98, 3);
 }
 
 // Failing rows carry their own status, message, t_end and partial result, as on the CPU, and do
@@ -338,6 +379,11 @@ TEST(CudaBatchHost, WhatTheGpuBatchTakes) {
   rows = base;
   rows[2].integrator.safety = 2.0;
   expect_refused(rows, "row 2's integrator options are refused");
+  rows = base;
+  rows[1].integrator.method = sens::Method::verner98;
+  expect_refused(rows, "row 1 asks for method verner98, row 0 for rk87");
+  for (auto& p : rows) p.integrator.method = sens::Method::verner98;
+  EXPECT_EQ(batch::ineligible(*c.dynamics, rows), "");
   expect_refused({}, "no rows");
   const sens::ModelDynamics<NineStates> nine("struct NineStates {};", "NineStates");
   sens::Problem p;
@@ -422,14 +468,15 @@ double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const
   return worst;
 }
 
-TEST(CudaBatch, AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
+void expect_gpu_batch_agrees_row_by_row(sens::Method method, int scale) {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
-      const auto rows = perturbed_rows(c, order, order == 1 ? 200 : 60);
+      auto rows = perturbed_rows(c, order, (order == 1 ? 200 : 60) / scale);
+      for (auto& p : rows) p.integrator.method = method;
       const auto got = sens::propagate_batch(*c.dynamics, cuda, rows);
-      const std::string what = c.name + " order " + std::to_string(order);
+      const std::string what = c.name + " order " + std::to_string(order) + " " + sens::to_string(method);
       const double worst = compare_rows(c, rows, got, exact_arithmetic(c) ? 1e-12 : 1e-9, what);
       std::cout << "[ gpu batch ] " << what << ": " << rows.size() << " rows, max rel diff vs "
                 << (order == 1 ? "dual" : "hyperdual") << " " << worst << "\n";
@@ -439,6 +486,15 @@ TEST(CudaBatch, AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
           << "the GPU batch describes its run in the first row's diagnostics";
     }
   }
+}
+
+TEST(CudaBatch, AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
+  expect_gpu_batch_agrees_row_by_row(sens::Method::rk87, 1);
+}
+
+// The batch kernel compiled for Verner 9(8), against `dual` / `hyperdual` with that method.
+TEST(CudaBatch, Verner98AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
+  expect_gpu_batch_agrees_row_by_row(sens::Method::verner98, 4);
 }
 
 // With the first step size given (no pow in the starting-step heuristic), two_body's trajectories

@@ -26,7 +26,7 @@
 // as soon as its own trajectory ends, and the rows of a thread never leave the one step loop of
 // run(): trajectories of different lengths keep every thread busy, and a warp diverges only
 // while one of its threads stores a row and starts the next (two rhs evaluations, against 13 per
-// step).
+// step, 16 with Verner 9(8)).
 #pragma once
 
 #include <sens/config.hpp>
@@ -68,8 +68,9 @@ struct BatchScalarOf<W, 2> {
 };
 
 // One GPU thread (or, in the tests, the CPU): the state of the trajectory it integrates and its
-// workspace. Model is the model struct (sens/model.hpp), N its state dimension, W = N + controls.
-template <class Model, int N, int W, int ORDER>
+// workspace. Model is the model struct (sens/model.hpp), N its state dimension, W = N + controls,
+// T the tableau of the integration method (every row of a batch uses the same one).
+template <class Model, int N, int W, int ORDER, class T = Rk87Tableau>
 struct BatchWorker {
   using S = typename BatchScalarOf<W, ORDER>::type;
   static constexpr int M = W - N;
@@ -85,11 +86,11 @@ struct BatchWorker {
     SENS_HD void operator()(double t, const S* x, S* dxdt) const { Model::template rhs<S>(t, x, u, p, dxdt); }
   };
 
-  S work[rk87::workspace_size(N)];  // x0 is seeded into its last N scalars
-  S u[M > 0 ? M : 1];               // the seeded controls
-  rk87::Integration<S> it;          // the trajectory in flight
-  IntegratorOptions opt;            // its options
-  const double* p = nullptr;        // its parameters (in the row)
+  S work[rk87::workspace_size<T>(N)];  // x0 is seeded into its last N scalars
+  S u[M > 0 ? M : 1];                  // the seeded controls
+  rk87::Integration<S> it;             // the trajectory in flight
+  IntegratorOptions opt;               // its options
+  const double* p = nullptr;           // its parameters (in the row)
 
   // Seeds row r and starts its integration; false when it ends at once (tf == t0, or a
   // non-finite f(t0, x0)).
@@ -98,12 +99,12 @@ struct BatchWorker {
     opt = a.options[r];
     p = row + W;
     const diff::Seeds seeds = diff::Seeds::all(W);
-    S* x0 = work + (rk87::workspace_size(N) - N);
+    S* x0 = work + (rk87::workspace_size<T>(N) - N);
     diff::seed(seeds, row, 0, N, x0);
     diff::seed(seeds, row + N, N, M, u);
     Rhs f{u, p};
-    return rk87::begin(f, N, N, row[a.row_doubles - 2], row[a.row_doubles - 1], static_cast<const S*>(x0), opt, work,
-                       it);
+    return rk87::begin<T>(f, N, N, row[a.row_doubles - 2], row[a.row_doubles - 1], static_cast<const S*>(x0), opt, work,
+                          it);
   }
 
   // Writes row r's final scalars (flat) and its statistics.
@@ -125,7 +126,7 @@ struct BatchWorker {
       if (running) {
         Rhs f{u, p};
         rk87::NoObserver none;
-        running = rk87::attempt(f, N, N, opt, it, none);
+        running = rk87::attempt<T>(f, N, N, opt, it, none);
         continue;
       }
       if (r >= 0) store(a, r);

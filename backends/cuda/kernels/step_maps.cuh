@@ -4,11 +4,12 @@
 //   #define SENS_CUDA_ORDER 1 | 2     the sensitivity order
 //   #define SENS_CUDA_N  n            state dimension of the model
 //   #define SENS_CUDA_W  n + m        extended dimension (controls held constant)
+//   #define SENS_CUDA_METHOD k        the integration method, int(sens::Method): 0 RK8(7)13M, 1 Verner 9(8)
 //   #include "sens_model.hpp"         the model's own header text (Dynamics::device_source())
 //   using SensModel = <type>;         its C++ type (Dynamics::device_type_name())
 //
 // Four kernels:
-//   sens_step_maps  one thread per recorded step j: re-takes RK8(7)13M step j from (t_j, h_j, x_j)
+//   sens_step_maps  one thread per recorded step j: re-takes step j (of the method's tableau) from (t_j, h_j, x_j)
 //                   on Dual / HyperDual numbers seeded with (I, 0) (stepwise.hpp) and writes the
 //                   per-step map (seed Eq. 2-3 integrated over that one step).
 //   sens_reduce     block b reduces maps [b B, (b+1) B) of its input in a balanced tree inside
@@ -22,6 +23,7 @@
 // value parts equal the CPU's state integration bit for bit.
 #include <sens/backends/stepwise.hpp>
 #include <sens/cuda/step_args.hpp>
+#include <sens/cuda/tableau_of.hpp>
 
 using SensStepArgs = sens::cuda_kernels::StepArgs;
 
@@ -49,11 +51,11 @@ extern "C" __global__ void sens_step_maps(const SensStepArgs a) {
   double* out = a.maps + j * sens_map_size;
   double* xn = a.x_next != nullptr ? a.x_next + j * SENS_CUDA_N : nullptr;
 #if SENS_CUDA_ORDER == 2
-  sens::stepwise::step_map2<SENS_CUDA_N, SENS_CUDA_W>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2, a.u, out,
-                                                      xn);
+  sens::stepwise::step_map2<SENS_CUDA_N, SENS_CUDA_W, SensTableau>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2,
+                                                                   a.u, out, xn);
 #else
-  sens::stepwise::step_map1<SENS_CUDA_N, SENS_CUDA_W>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2, a.u, out,
-                                                      xn);
+  sens::stepwise::step_map1<SENS_CUDA_N, SENS_CUDA_W, SensTableau>(f, SENS_CUDA_N, SENS_CUDA_W, rec[0], rec[1], rec + 2,
+                                                                   a.u, out, xn);
 #endif
 }
 

@@ -32,6 +32,9 @@ std::string ineligible(const Dynamics& d, std::span<const Problem> rows) {
     if (!p.wrt.empty()) return fmt::format("row {} asks for parameter derivatives (wrt)", i);
     if (p.record_mesh) return fmt::format("row {} asks for the mesh (record_mesh)", i);
     if (p.options != first.options) return fmt::format("row {} has other backend options than row 0", i);
+    if (p.integrator.method != first.integrator.method)
+      return fmt::format("row {} asks for method {}, row 0 for {}", i, to_string(p.integrator.method),
+                         to_string(first.integrator.method));
     if (p.params.size() != d.parameter_specs().size()) return fmt::format("row {}'s parameters are not resolved", i);
     try {
       sens::detail::rk87_validate(n, n, p.t0, p.tf, p.integrator);

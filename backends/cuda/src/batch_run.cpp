@@ -57,7 +57,7 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
   DeviceState& ds = device_state(cfg.device);
   std::lock_guard<std::mutex> lock(ds.mutex);
   check(cudaSetDevice(cfg.device), "cudaSetDevice");
-  const BatchModule& mod = ds.batch_module(d, order);
+  const BatchModule& mod = ds.batch_module(d, order, rows.front().integrator.method);
   const void* kernel = reinterpret_cast<const void*>(mod.kernel);
 
   // The kernel uses no shared memory: all of the unified L1 for its local memory (the stages).

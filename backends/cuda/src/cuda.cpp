@@ -116,7 +116,7 @@ Result Backend::run(const Dynamics& d, const Problem& p) const {
   DeviceState& ds = device_state(cfg.device);
   std::lock_guard<std::mutex> lock(ds.mutex);
   check(cudaSetDevice(cfg.device), "cudaSetDevice");
-  const Module& mod = ds.module(d, p.order);
+  const Module& mod = ds.module(d, p.order, p.integrator.method);
   CudaExecutor executor(ds, mod, d, p, cfg);
   // The tail once the rest would fit in one sub-trajectory: then what is left for the GPU when
   // the integration ends is one short sub-trajectory's latency, not up to nsub steps' worth.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <sens/error.hpp>
+#include <sens/integrator/methods.hpp>
 #include <utility>
 
 #include "cuda_error.hpp"
@@ -22,19 +23,20 @@ cudaError_t load(M& m, const std::string& cubin) {
 
 }  // namespace
 
-const Module& DeviceState::module(const Dynamics& d, int order) {
+const Module& DeviceState::module(const Dynamics& d, int order, Method method) {
   const auto t0 = std::chrono::steady_clock::now();
   // The in-memory key: the source text and type identify the model (parameters are arguments).
-  std::string mkey = fmt::format("{}|{}|{}|", order, d.device_type_name(), d.state_dim() + d.control_dim());
+  std::string mkey =
+      fmt::format("{}|{}|{}|{}|", order, to_string(method), d.device_type_name(), d.state_dim() + d.control_dim());
   mkey += d.device_source();
   auto it = m_modules.find(mkey);
   if (it != m_modules.end()) return it->second;
-  Compiled c = compile(d, order, arch, false);
+  Compiled c = compile(d, order, arch, false, true, Kernels::step_maps, method);
   Module m;
   cudaError_t e = load(m, c.cubin);
   if (e != cudaSuccess && c.from_cache) {  // a stale or damaged cache entry: compile it again
     (void)cudaGetLastError();
-    c = compile(d, order, arch, false, false);
+    c = compile(d, order, arch, false, false, Kernels::step_maps, method);
     e = load(m, c.cubin);
   }
   check(e, "cudaLibraryLoadData");
@@ -48,18 +50,19 @@ const Module& DeviceState::module(const Dynamics& d, int order) {
   return m_modules.emplace(std::move(mkey), std::move(m)).first->second;
 }
 
-const BatchModule& DeviceState::batch_module(const Dynamics& d, int order) {
+const BatchModule& DeviceState::batch_module(const Dynamics& d, int order, Method method) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::string mkey = fmt::format("{}|{}|{}|", order, d.device_type_name(), d.state_dim() + d.control_dim());
+  std::string mkey =
+      fmt::format("{}|{}|{}|{}|", order, to_string(method), d.device_type_name(), d.state_dim() + d.control_dim());
   mkey += d.device_source();
   auto it = m_batch_modules.find(mkey);
   if (it != m_batch_modules.end()) return it->second;
-  Compiled c = compile(d, order, arch, false, true, Kernels::batch);
+  Compiled c = compile(d, order, arch, false, true, Kernels::batch, method);
   BatchModule m;
   cudaError_t e = load(m, c.cubin);
   if (e != cudaSuccess && c.from_cache) {  // a stale or damaged cache entry: compile it again
     (void)cudaGetLastError();
-    c = compile(d, order, arch, false, false, Kernels::batch);
+    c = compile(d, order, arch, false, false, Kernels::batch, method);
     e = load(m, c.cubin);
   }
   check(e, "cudaLibraryLoadData (batch kernel)");

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
+#include <sens/integrator/options.hpp>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,8 @@
 SENS_BEGIN_NAMESPACE
 namespace backends::cuda {
 
-// The kernels of one model, order and width (step_maps.cuh), loaded on the device.
+// The kernels of one model, order, width and integration method (step_maps.cuh), loaded on the
+// device.
 struct Module {
   cudaLibrary_t library = nullptr;  // never unloaded
   cudaKernel_t step = nullptr, reduce = nullptr, chunks = nullptr, fold = nullptr;
@@ -30,7 +32,7 @@ struct Module {
   std::string cache_note;  // why the disk cache was not written, if it was not
 };
 
-// The batch kernel of one model and order (batch.cuh), loaded on the device.
+// The batch kernel of one model, order and integration method (batch.cuh), loaded on the device.
 struct BatchModule {
   cudaLibrary_t library = nullptr;  // never unloaded
   cudaKernel_t kernel = nullptr;
@@ -76,9 +78,9 @@ class DeviceState {
 
   // The kernels of a model for this device, compiled (or read from the disk cache) on first use.
   // A cached cubin that does not load is compiled again and rewritten.
-  const Module& module(const Dynamics& d, int order);
+  const Module& module(const Dynamics& d, int order, Method method = Method::rk87);
   // The batch kernel of a model for this device, compiled (or read from the disk cache) on first use.
-  const BatchModule& batch_module(const Dynamics& d, int order);
+  const BatchModule& batch_module(const Dynamics& d, int order, Method method = Method::rk87);
   // Batch slot k (stream and events created on first use); references stay valid.
   BatchSlot& batch_slot(int k);
   // The events of launch k of a propagation (reused by the next one); references stay valid.

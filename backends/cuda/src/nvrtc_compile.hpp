@@ -12,6 +12,7 @@
 
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
+#include <sens/integrator/options.hpp>
 #include <string>
 
 SENS_BEGIN_NAMESPACE
@@ -27,10 +28,13 @@ void check_width(const Dynamics& d);
 // kernel, one trajectory per thread (batch.cuh).
 enum class Kernels { step_maps, batch };
 
-// The generated NVRTC source of the kernels for a model and order (the model header and the
-// kernels are included from it). Throws Error(unsupported) for a model without device source or
-// with more parameters than the kernels take.
-[[nodiscard]] std::string generate_source(const Dynamics& d, int order, Kernels kernels = Kernels::step_maps);
+// The generated NVRTC source of the kernels for a model, order and integration method (the model
+// header and the kernels are included from it; SENS_CUDA_METHOD selects the tableau, so a module
+// of one method has another source, cache name and in-memory key than one of the other). Throws
+// Error(unsupported) for a model without device source or with more parameters than the kernels
+// take.
+[[nodiscard]] std::string generate_source(const Dynamics& d, int order, Kernels kernels = Kernels::step_maps,
+                                          Method method = Method::rk87);
 
 struct Compiled {
   std::string cubin;
@@ -45,7 +49,7 @@ struct Compiled {
 // either). read_cache = false recompiles and rewrites an entry that could not be loaded. Throws
 // Error(device) with the whole compiler log and the generated source when NVRTC fails.
 [[nodiscard]] Compiled compile(const Dynamics& d, int order, int arch, bool verbose, bool read_cache = true,
-                               Kernels kernels = Kernels::step_maps);
+                               Kernels kernels = Kernels::step_maps, Method method = Method::rk87);
 
 }  // namespace backends::cuda
 SENS_END_NAMESPACE

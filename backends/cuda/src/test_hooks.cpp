@@ -31,12 +31,12 @@ bool device_available(std::string* why, int device) {
 
 std::vector<double> device_step_maps(const Dynamics& d, int order, const std::vector<double>& records,
                                      const std::vector<double>& u, const std::vector<double>& params, int device,
-                                     std::vector<double>* x_next) {
+                                     std::vector<double>* x_next, Method method) {
   check_width(d);
   DeviceState& ds = device_state(device);
   std::lock_guard<std::mutex> lock(ds.mutex);
   check(cudaSetDevice(device), "cudaSetDevice");
-  const Module& mod = ds.module(d, order);
+  const Module& mod = ds.module(d, order, method);
   const int n = d.state_dim(), w = n + d.control_dim();
   const int ms = sens::map_size(w, order);
   const long count = static_cast<long>(records.size()) / (n + 2);
@@ -59,21 +59,25 @@ std::vector<double> device_step_maps(const Dynamics& d, int order, const std::ve
   return maps;
 }
 
-std::string kernel_source(const Dynamics& d, int order) { return generate_source(d, order); }
+std::string kernel_source(const Dynamics& d, int order, Method method) {
+  return generate_source(d, order, Kernels::step_maps, method);
+}
 
-long compile_only(const Dynamics& d, int order, int arch, std::string* log, bool verbose) {
-  Compiled c = compile(d, order, arch, verbose);
+long compile_only(const Dynamics& d, int order, int arch, std::string* log, bool verbose, Method method) {
+  Compiled c = compile(d, order, arch, verbose, true, Kernels::step_maps, method);
   if (log) *log = c.log;
   return static_cast<long>(c.cubin.size());
 }
 
-long compile_batch_only(const Dynamics& d, int order, int arch, std::string* log, bool verbose) {
-  Compiled c = compile(d, order, arch, verbose, true, Kernels::batch);
+long compile_batch_only(const Dynamics& d, int order, int arch, std::string* log, bool verbose, Method method) {
+  Compiled c = compile(d, order, arch, verbose, true, Kernels::batch, method);
   if (log) *log = c.log;
   return static_cast<long>(c.cubin.size());
 }
 
-std::string batch_kernel_source(const Dynamics& d, int order) { return generate_source(d, order, Kernels::batch); }
+std::string batch_kernel_source(const Dynamics& d, int order, Method method) {
+  return generate_source(d, order, Kernels::batch, method);
+}
 
 }  // namespace backends::cuda
 SENS_END_NAMESPACE

@@ -34,6 +34,7 @@
 
 #include <memory>
 #include <sens/backend.hpp>
+#include <sens/integrator/options.hpp>
 #include <string>
 #include <vector>
 
@@ -51,26 +52,28 @@ inline constexpr const char* description =
 // True when a CUDA device and driver are usable; otherwise false and *why says what is missing.
 bool device_available(std::string* why = nullptr, int device = 0);
 
-// The per-step maps of `count` recorded steps computed on the GPU (the tests' CPU/GPU diff):
-// records are (t_j, h_j, x_j[0..n)) back to back; returns count * map_size(n + m, order) doubles
-// and, when x_next != nullptr, the value parts of the steps (count * n).
+// The per-step maps of `count` recorded steps of the integration method `method` computed on the
+// GPU (the tests' CPU/GPU diff): records are (t_j, h_j, x_j[0..n)) back to back; returns count *
+// map_size(n + m, order) doubles and, when x_next != nullptr, the value parts of the steps
+// (count * n).
 std::vector<double> device_step_maps(const Dynamics& dynamics, int order, const std::vector<double>& records,
                                      const std::vector<double>& u, const std::vector<double>& params, int device = 0,
-                                     std::vector<double>* x_next = nullptr);
+                                     std::vector<double>* x_next = nullptr, Method method = Method::rk87);
 
 // The NVRTC source of the kernels for a model, as compiled (for the notes and for debugging).
-std::string kernel_source(const Dynamics& dynamics, int order);
+std::string kernel_source(const Dynamics& dynamics, int order, Method method = Method::rk87);
 
 // Compiles the kernels for a model with NVRTC for the given architecture (e.g. 90) without any
 // device, returning the cubin size; throws Error(device) with the compiler log on failure. The
 // log (ptxas resource usage when verbose) goes to *log.
-long compile_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr, bool verbose = false);
+long compile_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr, bool verbose = false,
+                  Method method = Method::rk87);
 
 // The same for the batch kernel (one trajectory per thread, run_batch; kernels/batch.cuh), and its
 // generated source.
-long compile_batch_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr,
-                        bool verbose = false);
-std::string batch_kernel_source(const Dynamics& dynamics, int order);
+long compile_batch_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr, bool verbose = false,
+                        Method method = Method::rk87);
+std::string batch_kernel_source(const Dynamics& dynamics, int order, Method method = Method::rk87);
 
 }  // namespace cuda
 
