@@ -27,4 +27,7 @@ sel(m) = sprintf('< grep "^%s," %s', m, csv)
 plot sel('sens.variational RK8(7)13M') using 6:5 with linespoints pt 7 title 'sens variational RK8(7)13M', \
      '' using 6:5:(sprintf('%.0e', $2)) with labels offset 1.5,0.6 font ',8' notitle, \
      sel('sens.dual RK8(7)13M') using 6:5 with linespoints pt 5 title 'sens dual RK8(7)13M', \
+     sel('sens.variational Verner9(8)') using 6:5 with linespoints pt 6 title 'sens variational Verner 9(8)', \
+     '' using 6:5:(sprintf('%.0e', $2)) with labels offset -1.5,-0.6 font ',8' notitle, \
+     sel('sens.dual Verner9(8)') using 6:5 with linespoints pt 4 title 'sens dual Verner 9(8)', \
      sel('odeint.rkf78 (hand STM)') using 6:5 with linespoints pt 9 title 'odeint rkf78, hand-written STM'

@@ -1,8 +1,8 @@
 // sens_work_precision: STM error against the exact Kepler STM versus CPU time (issue 14, item 5).
 //
 // The seed orbit (GPU paper Table 1) about a point-mass Earth, propagated 17 days. For each
-// tolerance rtol = atol = 1e-10, 1e-11, ... the STM of sens (`variational` and `dual`, RK8(7)13M,
-// the only method so far) is compared with the exact Kepler STM of the test suite
+// tolerance rtol = atol = 1e-10, 1e-11, ... the STM of sens (`variational` and `dual`, each with
+// every integration method: RK8(7)13M and Verner 9(8)) is compared with the exact Kepler STM of the test suite
 // (tests/support/sens_test/kepler_reference.hpp: the closed-form Kepler map differentiated with
 // hyper-dual numbers), as max |Phi - Phi_exact| / max |Phi_exact|, and its CPU time is measured
 // (the median of REPS runs, CLOCK_PROCESS_CPUTIME_ID, one thread). The tolerances go down until
@@ -34,6 +34,7 @@
 #include <sens/backends/dual.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/engine.hpp>
+#include <sens/integrator/methods.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
 
@@ -185,19 +186,22 @@ int main(int argc, char** argv) {
       best = std::min(best, err);
     }
   };
-  for (const auto* b : {&variational, &dual}) {
-    const std::string name = std::string("sens.") + std::string((*b)->name()) + " RK8(7)13M";
-    sweep(name, 1e-17, [&](double tol) {
-      sens::Problem p;
-      p.x0 = x0;
-      p.tf = tf;
-      p.order = 1;
-      p.integrator.rtol = p.integrator.atol = tol;
-      const sens::Result r = sens::propagate(dynamics, **b, p);
-      r.throw_if_failed();
-      return std::make_pair(r.steps, r.stm);
-    });
-  }
+  for (const sens::Method method : sens::all_methods)
+    for (const auto* b : {&variational, &dual}) {
+      const std::string name = std::string("sens.") + std::string((*b)->name()) +
+                               (method == sens::Method::rk87 ? " RK8(7)13M" : " Verner9(8)");
+      sweep(name, 1e-17, [&](double tol) {
+        sens::Problem p;
+        p.x0 = x0;
+        p.tf = tf;
+        p.order = 1;
+        p.integrator.rtol = p.integrator.atol = tol;
+        p.integrator.method = method;
+        const sens::Result r = sens::propagate(dynamics, **b, p);
+        r.throw_if_failed();
+        return std::make_pair(r.steps, r.stm);
+      });
+    }
   // odeint has no rounding floor on the step size: below 1e-15 it only grinds.
   sweep("odeint.rkf78 (hand STM)", 1e-15, [&](double tol) {
     State42 x{};

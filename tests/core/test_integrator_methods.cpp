@@ -13,6 +13,7 @@
 #include <sens/scalar/dual.hpp>
 #include <vector>
 
+#include "integrator_test_models.hpp"
 #include "sens_test/compare.hpp"
 
 namespace {
@@ -24,7 +25,9 @@ using sens::Method;
 using sens::Rk87Tableau;
 using sens::Rk87Workspace;
 using sens::Verner98Tableau;
+using sens_test::kepler_state;
 using sens_test::max_abs_diff;
+using sens_test::TwoBody;
 using LD = long double;
 
 constexpr double pi = std::numbers::pi;
@@ -168,32 +171,6 @@ struct Verner98Embedded : Verner98Tableau {
   static constexpr int b_nnz = Verner98Tableau::bhat_nnz;
   static constexpr const int* b_cols = Verner98Tableau::bhat_cols;
 };
-
-// Two-body problem with mu = 1: x = (r, v).
-struct TwoBody {
-  template <class S>
-  void operator()(double, const S* x, S* dx) const {
-    const S r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    const S q = 1.0 / (r2 * sqrt(r2));
-    for (int i = 0; i < 3; ++i) {
-      dx[i] = x[3 + i];
-      dx[3 + i] = -(q * x[i]);
-    }
-  }
-};
-
-// Planar Kepler orbit with a = mu = 1, eccentricity e, periapsis on +x at t = 0.
-void kepler_state(double e, double t, double* s) {
-  double ea = t;
-  for (int it = 0; it < 60; ++it) ea -= (ea - e * std::sin(ea) - t) / (1.0 - e * std::cos(ea));
-  const double b = std::sqrt(1.0 - e * e), den = 1.0 - e * std::cos(ea);
-  s[0] = std::cos(ea) - e;
-  s[1] = b * std::sin(ea);
-  s[2] = 0.0;
-  s[3] = -std::sin(ea) / den;
-  s[4] = b * std::cos(ea) / den;
-  s[5] = 0.0;
-}
 
 // N uniform steps on [t0, t0 + len] with tableau T, straight through the core.
 template <class T, class Rhs>
