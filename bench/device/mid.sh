@@ -18,8 +18,11 @@ for mo in two_body:1 two_body:2; do
   SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda --gtest_filter=CudaNvrtc.PopulateCacheWhenAsked >> "$OUT/nvrtc.log" 2>&1 & pids="$pids $!"
 done
 # Every model's batch kernel (CudaBatch.AgreesWithDualAndHyperdualRowByRowOnEveryModel), in parallel.
+# (Both methods: <model>:<order> is RK8(7)13M's, <model>:<order>:verner98 Verner's.)
 for mo in two_body:1 two_body:2 two_body_j2:1 two_body_j2:2 cr3bp:1 cr3bp:2 orbit_raising:1 orbit_raising:2 shuttle_reentry:1 shuttle_reentry:2; do
-  SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda_batch --gtest_filter=CudaBatchNvrtc.PopulateCacheWhenAsked >> "$OUT/nvrtc.log" 2>&1 & pids="$pids $!"
+  for m in "$mo" "$mo:verner98"; do
+    SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$m /tmp/b/bin/test_cuda_batch --gtest_filter=CudaBatchNvrtc.PopulateCacheWhenAsked >> "$OUT/nvrtc.log" 2>&1 & pids="$pids $!"
+  done
 done
 for p in $pids; do wait $p; done
 echo "modules compiled after ${SECONDS} s"

@@ -58,7 +58,8 @@ say "NVRTC: compiling every model's kernels in parallel into the module cache"
 arch=$(nvidia-smi --query-gpu=compute_cap --format=csv,noheader | head -n 1 | tr -d '.')
 pids=""
 mods="two_body:1 two_body:2 two_body_j2:1 two_body_j2:2 cr3bp:1 cr3bp:2 orbit_raising:1 orbit_raising:2 shuttle_reentry:1 shuttle_reentry:2"
-[ "${BENCH_ONLY:-0}" = 1 ] && mods="two_body:1 two_body:2"
+# Verner 9(8)'s modules too (<model>:<order>:verner98; the Cuda.Verner98* and CudaBatch.Verner98* tests).
+[ "${BENCH_ONLY:-0}" = 1 ] && mods="two_body:1 two_body:2" || mods="$mods $(for m in $mods; do printf '%s:verner98 ' "$m"; done)"
 for mo in $mods; do
   SENS_CUDA_PRECOMPILE=$arch SENS_CUDA_PRECOMPILE_ONLY=$mo /tmp/b/bin/test_cuda --gtest_filter=CudaNvrtc.PopulateCacheWhenAsked >>"$log" 2>&1 &
   pids="$pids $!"

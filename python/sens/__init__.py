@@ -44,6 +44,7 @@ __all__ = [
     "elements_to_cartesian",
     "load_backend",
     "load_model",
+    "methods",
     "ocp",
     "plugins",
     "propagate",
@@ -63,6 +64,11 @@ def load_model(name_or_path) -> Model:
 def load_backend(name_or_path) -> Backend:
     """Loads a backend plugin by name ("hyperdual") or path; reuse the object across calls."""
     return _checks.backend(name_or_path)
+
+
+def methods() -> list[str]:
+    """The names of the integration methods, the default ("rk87") first; method= takes one."""
+    return _sens.methods()
 
 
 def plugins() -> dict:
@@ -124,6 +130,7 @@ def propagate(
     t0=0.0,
     rtol=1e-14,
     atol=1e-14,
+    method="rk87",
     params=None,
     controls=None,
     wrt=None,
@@ -138,7 +145,8 @@ def propagate(
     model, backend: names, paths to .so files, or objects from load_model / load_backend.
     x0: the initial state, shape (n,). tof: the time of flight (negative: backwards).
     order: 0 the state, 1 + STM (and dxf_du for a model with controls), 2 + STT.
-    rtol, atol: the RK8(7)13M tolerances. params: the model's parameters, a dict {name: value}
+    rtol, atol: the integrator's tolerances. method: the Runge-Kutta pair, "rk87" (Prince-Dormand
+    RK8(7)13M, the default) or "verner98" (Verner's 9(8)); sens.methods() lists them. params: the model's parameters, a dict {name: value}
     over the defaults or all of them as an array. controls: constant controls, shape (m,).
     wrt: parameter names to differentiate with respect to (dxf_dp). times: output times between t0
     and t0 + tof (Result.outputs). options: backend options {KEY: VALUE}. max_steps: the limit on
@@ -155,7 +163,7 @@ def propagate(
         m,
         b,
         x,
-        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls),
+        *_checks.problem(m, t0, tof, order, rtol, atol, method, max_steps, params, controls),
         _checks.wrt(wrt),
         _checks.times(times),
         _checks.options(options),
@@ -182,6 +190,7 @@ def propagate_batch(
     t0=0.0,
     rtol=1e-14,
     atol=1e-14,
+    method="rk87",
     params=None,
     controls=None,
     wrt=None,
@@ -211,7 +220,7 @@ def propagate_batch(
         m,
         b,
         x,
-        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls, rows),
+        *_checks.problem(m, t0, tof, order, rtol, atol, method, max_steps, params, controls, rows),
         _checks.wrt(wrt),
         _checks.times(times),
         _checks.options(options),
@@ -231,6 +240,7 @@ def uncertainty(
     t0=0.0,
     rtol=1e-14,
     atol=1e-14,
+    method="rk87",
     params=None,
     controls=None,
     options=None,
@@ -275,7 +285,7 @@ def uncertainty(
         m,
         b,
         x,
-        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls),
+        *_checks.problem(m, t0, tof, order, rtol, atol, method, max_steps, params, controls),
         _checks.options(options),
         p0,
         _checks.integer("monte_carlo", monte_carlo, 0),
@@ -297,6 +307,7 @@ def validate(
     t0=0.0,
     rtol=1e-14,
     atol=1e-14,
+    method="rk87",
     params=None,
     controls=None,
     options=None,
@@ -343,7 +354,7 @@ def validate(
         m,
         loaded,
         x,
-        *_checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls),
+        *_checks.problem(m, t0, tof, order, rtol, atol, method, max_steps, params, controls),
         _checks.options(options),
         tol,
         skip,

@@ -186,6 +186,7 @@ def build_model(
     generator: str | None = None,
 ) -> Model: ...
 def load_backend(name_or_path: str | PathLike[str]) -> Backend: ...
+def methods() -> list[str]: ...
 def plugins() -> dict[str, Any]: ...
 def elements_to_cartesian(
     a: float, e: float, i: float, raan: float, argp: float, nu: float, *, mu: float, degrees: bool = True
@@ -200,6 +201,7 @@ def propagate(
     t0: float = 0.0,
     rtol: float = 1e-14,
     atol: float = 1e-14,
+    method: str = "rk87",
     params: Mapping[str, float] | ArrayLike | None = None,
     controls: ArrayLike | None = None,
     wrt: str | Sequence[str] | None = None,
@@ -219,6 +221,7 @@ def propagate_batch(
     t0: float | ArrayLike = 0.0,
     rtol: float = 1e-14,
     atol: float = 1e-14,
+    method: str = "rk87",
     params: Mapping[str, float | ArrayLike] | ArrayLike | None = None,
     controls: ArrayLike | None = None,
     wrt: str | Sequence[str] | None = None,
@@ -238,6 +241,7 @@ def uncertainty(
     t0: float = 0.0,
     rtol: float = 1e-14,
     atol: float = 1e-14,
+    method: str = "rk87",
     params: Mapping[str, float] | ArrayLike | None = None,
     controls: ArrayLike | None = None,
     options: Mapping[str, OptionValue] | None = None,
@@ -258,6 +262,7 @@ def validate(
     t0: float = 0.0,
     rtol: float = 1e-14,
     atol: float = 1e-14,
+    method: str = "rk87",
     params: Mapping[str, float] | ArrayLike | None = None,
     controls: ArrayLike | None = None,
     options: Mapping[str, OptionValue] | None = None,

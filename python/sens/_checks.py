@@ -209,6 +209,13 @@ def times(value):
     return None if value is None else real_array("times", value, (None,))
 
 
+def method_name(value) -> str:
+    """The integration method's name (sens.methods(); the engine checks that it is one of them)."""
+    if not isinstance(value, str):
+        raise refuse(f"method must be a string, one of {', '.join(_sens.methods())}, but {value!r} was given")
+    return value
+
+
 class Problem(NamedTuple):
     """The checked arguments t0 to controls that every propagation entry point of sens._sens takes,
     in its order (so that a Problem can be passed as *problem)."""
@@ -218,12 +225,13 @@ class Problem(NamedTuple):
     order: int
     rtol: float
     atol: float
+    method: str
     max_steps: int | None
     params: np.ndarray | None
     controls: np.ndarray | None
 
 
-def problem(m: _sens.Model, t0, tof, order_value, rtol, atol, max_steps, param_values, control_values, rows=None):
+def problem(m: _sens.Model, t0, tof, order_value, rtol, atol, method, max_steps, param_values, control_values, rows=None):
     """The arguments of one propagation (rows=None) or of a batch of `rows` states, checked in this
     order; in a batch t0, tof, the parameters and the controls may also be one per row."""
     if rows is None:
@@ -236,6 +244,7 @@ def problem(m: _sens.Model, t0, tof, order_value, rtol, atol, max_steps, param_v
         order(order_value),
         real_scalar("rtol", rtol),
         real_scalar("atol", atol),
+        method_name(method),
         None if max_steps is None else integer("max_steps", max_steps, 1),
         params(m, param_values, rows),
         controls(m, control_values, rows),

@@ -80,6 +80,7 @@ def propagate_batch(
     t0=0.0,
     rtol=1e-14,
     atol=1e-14,
+    method="rk87",
     params=None,
     controls=None,
     wrt=None,
@@ -106,12 +107,13 @@ def propagate_batch(
     b = _checks.backend(backend)
     x = _checks.real_array("X0", X0, (None, m.state_dim), _checks.state_note(m))
     rows = x.shape[0]
-    pr = _checks.problem(m, t0, tof, order, rtol, atol, max_steps, params, controls, rows)
+    pr = _checks.problem(m, t0, tof, order, rtol, atol, method, max_steps, params, controls, rows)
     t0s, tofs, p, u = pr.t0, pr.tof, pr.params, pr.controls
     kwargs = dict(
         order=pr.order,
         rtol=pr.rtol,
         atol=pr.atol,
+        method=pr.method,
         wrt=_checks.wrt(wrt),
         times=_checks.times(times),
         options=_checks.options(options),

@@ -19,6 +19,7 @@ def propagate_batch(
     t0: float | npt.ArrayLike = 0.0,
     rtol: float = 1e-14,
     atol: float = 1e-14,
+    method: str = "rk87",
     params: Mapping[str, float | npt.ArrayLike] | npt.ArrayLike | None = None,
     controls: npt.ArrayLike | None = None,
     wrt: str | Sequence[str] | None = None,

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sens/error.hpp>
+#include <sens/integrator/methods.hpp>
 
 #include "bindings.hpp"
 
@@ -38,6 +39,12 @@ Problem make_problem(const ProblemSpec& spec, double t0, double tof, const std::
   p.order = spec.order;
   p.integrator.rtol = spec.rtol;
   p.integrator.atol = spec.atol;
+  if (const auto m = method_from_string(spec.method)) {
+    p.integrator.method = *m;
+  } else {
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("method must be one of {}, but '{}' was given", method_names_text(), spec.method));
+  }
   if (spec.max_steps) {
     if (*spec.max_steps < 1) {
       throw Error(ErrorKind::invalid_input,

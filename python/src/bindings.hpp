@@ -50,6 +50,7 @@ struct LoadedBackend {
 struct ProblemSpec {
   int order = 1;
   double rtol = 1e-14, atol = 1e-14;
+  std::string method = "rk87";  // sens::method_from_string names (make_problem checks it)
   std::optional<long> max_steps;
   std::vector<std::string> wrt;
   std::map<std::string, std::string> options;

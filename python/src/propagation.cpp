@@ -11,6 +11,7 @@
 #include <sens/batch.hpp>
 #include <sens/engine.hpp>
 #include <sens/error.hpp>
+#include <sens/integrator/methods.hpp>
 
 #include "bindings.hpp"
 
@@ -36,9 +37,9 @@ void add_arrays(py::dict& d, const T& r, int n, int m, int q, int order) {
   }
 }
 
-ProblemSpec spec_from(int order, double rtol, double atol, std::optional<long> max_steps, std::vector<std::string> wrt,
-                      std::map<std::string, std::string> options) {
-  return {order, rtol, atol, max_steps, std::move(wrt), std::move(options)};
+ProblemSpec spec_from(int order, double rtol, double atol, std::string method, std::optional<long> max_steps,
+                      std::vector<std::string> wrt, std::map<std::string, std::string> options) {
+  return {order, rtol, atol, std::move(method), max_steps, std::move(wrt), std::move(options)};
 }
 
 void require_shape(const Array& a, const char* what, std::initializer_list<py::ssize_t> shape) {
@@ -54,12 +55,13 @@ void require_shape(const Array& a, const char* what, std::initializer_list<py::s
 }
 
 py::dict propagate(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, double t0, double tof,
-                   int order, double rtol, double atol, std::optional<long> max_steps,
+                   int order, double rtol, double atol, std::string method, std::optional<long> max_steps,
                    const std::optional<Array>& params, const std::optional<Array>& controls,
                    std::vector<std::string> wrt, const std::optional<Array>& times,
                    std::map<std::string, std::string> options, bool record_mesh) {
   const Dynamics& d = *model.dynamics;
-  Problem p = make_problem(spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options)), t0, tof);
+  Problem p = make_problem(
+      spec_from(order, rtol, atol, std::move(method), max_steps, std::move(wrt), std::move(options)), t0, tof);
   p.x0 = to_vector(x0);
   p.params = params ? to_vector(*params) : default_parameters(d);
   if (controls) p.u = to_vector(*controls);
@@ -148,10 +150,12 @@ std::vector<Problem> batch_problems(const LoadedModel& model, const Array& x0, c
 // What propagate_batch checks before any work (every row, sens::validate), and the option keys, without
 // the work.
 void check_batch(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, const Array& t0,
-                 const Array& tof, int order, double rtol, double atol, std::optional<long> max_steps,
-                 const std::optional<Array>& params, const std::optional<Array>& controls, std::vector<std::string> wrt,
-                 const std::optional<Array>& times, std::map<std::string, std::string> options) {
-  const ProblemSpec spec = spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options));
+                 const Array& tof, int order, double rtol, double atol, std::string method,
+                 std::optional<long> max_steps, const std::optional<Array>& params,
+                 const std::optional<Array>& controls, std::vector<std::string> wrt, const std::optional<Array>& times,
+                 std::map<std::string, std::string> options) {
+  const ProblemSpec spec =
+      spec_from(order, rtol, atol, std::move(method), max_steps, std::move(wrt), std::move(options));
   const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls, times);
   (void)OptionValues(*backend.backend, spec.options);  // unknown keys; values are read when it runs
   const py::gil_scoped_release release;
@@ -165,17 +169,18 @@ void check_batch(const LoadedModel& model, const LoadedBackend& backend, const A
 }
 
 py::dict propagate_batch(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, const Array& t0,
-                         const Array& tof, int order, double rtol, double atol, std::optional<long> max_steps,
-                         const std::optional<Array>& params, const std::optional<Array>& controls,
-                         std::vector<std::string> wrt, const std::optional<Array>& times,
-                         std::map<std::string, std::string> options, int threads) {
+                         const Array& tof, int order, double rtol, double atol, std::string method,
+                         std::optional<long> max_steps, const std::optional<Array>& params,
+                         const std::optional<Array>& controls, std::vector<std::string> wrt,
+                         const std::optional<Array>& times, std::map<std::string, std::string> options, int threads) {
   const Dynamics& d = *model.dynamics;
   const int n = d.state_dim(), m = d.control_dim();
   if (threads < 0) {
     throw Error(ErrorKind::invalid_input,
                 fmt::format("threads must be 0 (every core) or a positive count, but {} was given", threads));
   }
-  const ProblemSpec spec = spec_from(order, rtol, atol, max_steps, std::move(wrt), std::move(options));
+  const ProblemSpec spec =
+      spec_from(order, rtol, atol, std::move(method), max_steps, std::move(wrt), std::move(options));
   const std::vector<Problem> problems = batch_problems(model, x0, t0, tof, spec, params, controls, times);
   SignalWatch watch;
   BatchOptions bo;
@@ -311,18 +316,21 @@ py::dict result_dict(const Result& r, const std::vector<std::string>& wrt) {
 
 void bind_propagation(py::module_& m) {
   m.def("propagate", &propagate, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"), py::arg("tof"),
-        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
+        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"), py::arg("params"),
         py::arg("controls"), py::arg("wrt"), py::arg("times"), py::arg("options"), py::arg("record_mesh"),
         "One propagation (sens::propagate), the GIL released; a dict of numpy arrays. Use sens.propagate.");
   m.def("propagate_batch", &propagate_batch, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"),
-        py::arg("tof"), py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
-        py::arg("controls"), py::arg("wrt"), py::arg("times"), py::arg("options"), py::arg("threads"),
+        py::arg("tof"), py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"),
+        py::arg("params"), py::arg("controls"), py::arg("wrt"), py::arg("times"), py::arg("options"),
+        py::arg("threads"),
         "Many propagations (sens::propagate_batch), the GIL released; a dict of stacked numpy arrays. Use "
         "sens.propagate_batch.");
   m.def("check_batch", &check_batch, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"), py::arg("tof"),
-        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
+        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"), py::arg("params"),
         py::arg("controls"), py::arg("wrt"), py::arg("times"), py::arg("options"),
         "The checks propagate_batch makes before any work (every row), without the work.");
+  m.def(
+      "methods", [] { return method_names(); }, "The names of the integration methods (the first is the default).");
   m.def(
       "final_time", [](double t0, double tof) { return final_time(t0, tof); }, py::arg("t0"), py::arg("tof"),
       "t0 + tof as the engine forms it, with its checks.");

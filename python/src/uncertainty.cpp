@@ -60,7 +60,7 @@ void add_gaussian(py::dict& d, const char* prefix, const Gaussian& g) {
 }
 
 py::dict uncertainty(const LoadedModel& model, const LoadedBackend& backend, const Array& x0, double t0, double tof,
-                     int order, double rtol, double atol, std::optional<long> max_steps,
+                     int order, double rtol, double atol, std::string method, std::optional<long> max_steps,
                      const std::optional<Array>& params, const std::optional<Array>& controls,
                      std::map<std::string, std::string> options, const Array& covariance, std::size_t monte_carlo,
                      std::uint64_t seed, int threads, const std::optional<LoadedBackend>& sampler, bool keep_samples) {
@@ -69,7 +69,8 @@ py::dict uncertainty(const LoadedModel& model, const LoadedBackend& backend, con
     throw Error(ErrorKind::invalid_input,
                 fmt::format("threads must be 0 (every core) or a positive count, but {} was given", threads));
   }
-  Problem p = make_problem(ProblemSpec{order, rtol, atol, max_steps, {}, std::move(options)}, t0, tof);
+  Problem p =
+      make_problem(ProblemSpec{order, rtol, atol, std::move(method), max_steps, {}, std::move(options)}, t0, tof);
   p.x0 = to_vector(x0);
   p.params = params ? to_vector(*params) : default_parameters(d);
   if (controls) p.u = to_vector(*controls);
@@ -118,7 +119,7 @@ py::dict uncertainty(const LoadedModel& model, const LoadedBackend& backend, con
 
 void bind_uncertainty(py::module_& m) {
   m.def("uncertainty", &uncertainty, py::arg("model"), py::arg("backend"), py::arg("x0"), py::arg("t0"), py::arg("tof"),
-        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
+        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"), py::arg("params"),
         py::arg("controls"), py::arg("options"), py::arg("covariance"), py::arg("monte_carlo"), py::arg("seed"),
         py::arg("threads"), py::arg("sampler"), py::arg("keep_samples"),
         "A Gaussian mapped through a propagation (sens::propagate_uncertainty), the GIL released; a dict of numpy "

@@ -23,11 +23,11 @@ const char* status_name(ValidationStatus s) {
 }
 
 py::dict validate(const LoadedModel& model, const std::vector<LoadedBackend>& backends, const Array& x0, double t0,
-                  double tof, int order, double rtol, double atol, std::optional<long> max_steps,
+                  double tof, int order, double rtol, double atol, std::string method, std::optional<long> max_steps,
                   const std::optional<Array>& params, const std::optional<Array>& controls,
                   std::map<std::string, std::string> options, double tolerance, bool skip_unavailable) {
   const Dynamics& d = *model.dynamics;
-  Problem p = make_problem({order, rtol, atol, max_steps, {}, std::move(options)}, t0, tof);
+  Problem p = make_problem({order, rtol, atol, std::move(method), max_steps, {}, std::move(options)}, t0, tof);
   p.x0 = to_vector(x0);
   p.params = params ? to_vector(*params) : default_parameters(d);
   if (controls) p.u = to_vector(*controls);
@@ -74,7 +74,7 @@ py::dict validate(const LoadedModel& model, const std::vector<LoadedBackend>& ba
 
 void bind_validation(py::module_& m) {
   m.def("validate", &validate, py::arg("model"), py::arg("backends"), py::arg("x0"), py::arg("t0"), py::arg("tof"),
-        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"), py::arg("params"),
+        py::arg("order"), py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"), py::arg("params"),
         py::arg("controls"), py::arg("options"), py::arg("tolerance"), py::arg("skip_unavailable"),
         "Several backends on one problem compared with a reference (sens::validate_backends). Use sens.validate.");
 }

@@ -117,3 +117,26 @@ def test_a_plugin_by_path_and_a_loaded_object():
     cli = cli_json("propagate", "--model", m.path, "--backend", b.path, "--order", "2", "--state", floats(SEED_X0),
                    "--tof", repr(TOF))
     compare(sens.propagate(m, b, SEED_X0, TOF, order=2).to_dict(), cli)
+
+
+@pytest.mark.parametrize("backend", [n for n in CPU if n in ("dual", "hyperdual", "variational", "parallel")])
+def test_method_verner98(backend):
+    """method="verner98" is the CLI's --method verner98 bit for bit, and not the default method's run."""
+    order = max(PLUGINS[backend]["orders"])
+    cli = cli_json("propagate", "--model", "two_body", "--backend", backend, "--order", str(order), "--state",
+                   floats(SEED_X0), "--tof", repr(TOF), "--method", "verner98")
+    r = sens.propagate("two_body", backend, SEED_X0, TOF, order=order, method="verner98")
+    compare(r.to_dict(), cli)
+    default = sens.propagate("two_body", backend, SEED_X0, TOF, order=order)
+    assert r.steps != default.steps
+
+
+def test_methods_and_a_bad_method():
+    assert sens.methods() == ["rk87", "verner98"]
+    with pytest.raises(sens.InputError, match="method must be one of rk87, verner98, but 'rk45' was given"):
+        sens.propagate("two_body", "dual", SEED_X0, TOF, method="rk45")
+    with pytest.raises(sens.InputError, match="method must be a string"):
+        sens.propagate("two_body", "dual", SEED_X0, TOF, method=1)
+    batch = sens.propagate_batch("two_body", "dual", np.stack([SEED_X0, SEED_X0]), TOF, method="verner98")
+    single = sens.propagate("two_body", "dual", SEED_X0, TOF, method="verner98")
+    assert_bits_equal(batch.stm[1], single.stm, "batch stm")

@@ -39,27 +39,19 @@ TEST(CudaNvrtc, CompilesTheKernelsOfEveryModelForSm90WithoutADevice) {
 // the module has another source and cache name than RK8(7)13M's, and it compiles (two_body at
 // order 1; every model and order with SENS_TEST_NVRTC_ALL=1).
 TEST(CudaNvrtc, CompilesTheVerner98Kernels) {
-  const bool all = std::getenv("SENS_TEST_NVRTC_ALL") != nullptr;
   for (const auto& c : all_cases()) {
-    if (!all && c.name != "two_body") continue;
     const std::string src = sens::backends::cuda::kernel_source(*c.dynamics, 1, sens::Method::verner98);
-    EXPECT_NE(src.find("#define SENS_CUDA_METHOD 1"), std::string::npos) << src;
-    EXPECT_NE(sens::backends::cuda::kernel_source(*c.dynamics, 1).find("#define SENS_CUDA_METHOD 0"),
-              std::string::npos);
-    for (int order : {1, 2}) {
-      if (order == 2 && !all) continue;
-      std::string log;
-      long size = 0;
-      try {
-        size = sens::backends::cuda::compile_only(*c.dynamics, order, 90, &log, true, sens::Method::verner98);
-      } catch (const sens::Error& e) {
-        ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
-      }
-      EXPECT_GT(size, 0) << c.name;
-      std::cout << "[ nvrtc verner98 ] " << c.name << " order " << order << ": cubin " << size
-                << " bytes; ptxas: " << log << "\n";
-    }
+    EXPECT_NE(src.find("#define SENS_CUDA_METHOD 1"), std::string::npos) << c.name;
+    EXPECT_NE(sens::backends::cuda::kernel_source(*c.dynamics, 1).find("#define SENS_CUDA_METHOD 0"), std::string::npos)
+        << c.name;
   }
+  compile_every_model_for_sm90(
+      sens::backends::cuda::compile_only,
+      [](const Case& c, int order, long size, const std::string& log) {
+        std::cout << "[ nvrtc verner98 ] " << c.name << " order " << order << ": cubin " << size
+                  << " bytes; ptxas: " << log << "\n";
+      },
+      sens::Method::verner98);
 }
 
 // With SENS_CUDA_PRECOMPILE=<arch> set, fills the on-disk module cache ($SENS_CACHE_DIR) for every

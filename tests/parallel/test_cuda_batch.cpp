@@ -67,26 +67,18 @@ TEST(CudaBatchNvrtc, CompilesTheBatchKernelOfEveryModelForSm90WithoutADevice) {
 // The batch kernel for Verner 9(8) (SENS_CUDA_METHOD 1): another source than RK8(7)13M's, and it
 // compiles (two_body, order 1; the other models and orders with SENS_TEST_NVRTC_ALL=1).
 TEST(CudaBatchNvrtc, CompilesTheVerner98BatchKernel) {
-  const bool all = std::getenv("SENS_TEST_NVRTC_ALL") != nullptr;
   for (const auto& c : all_cases()) {
-    if (!all && c.name != "two_body") continue;
     const std::string src = sens::backends::cuda::batch_kernel_source(*c.dynamics, 1, sens::Method::verner98);
-    EXPECT_NE(src.find("#define SENS_CUDA_METHOD 1"), std::string::npos) << src;
-    EXPECT_NE(src, sens::backends::cuda::batch_kernel_source(*c.dynamics, 1));
-    for (int order : {1, 2}) {
-      if (order == 2 && !all) continue;
-      std::string log;
-      long size = 0;
-      try {
-        size = sens::backends::cuda::compile_batch_only(*c.dynamics, order, 90, &log, true, sens::Method::verner98);
-      } catch (const sens::Error& e) {
-        ADD_FAILURE() << c.name << " order " << order << ": " << e.what();
-      }
-      EXPECT_GT(size, 0) << c.name;
-      std::cout << "[ nvrtc batch verner98 ] " << c.name << " order " << order << ": cubin " << size << " bytes"
-                << resource_lines(log) << "\n";
-    }
+    EXPECT_NE(src.find("#define SENS_CUDA_METHOD 1"), std::string::npos) << c.name;
+    EXPECT_NE(src, sens::backends::cuda::batch_kernel_source(*c.dynamics, 1)) << c.name;
   }
+  compile_every_model_for_sm90(
+      sens::backends::cuda::compile_batch_only,
+      [](const Case& c, int order, long size, const std::string& log) {
+        std::cout << "[ nvrtc batch verner98 ] " << c.name << " order " << order << ": cubin " << size << " bytes"
+                  << resource_lines(log) << "\n";
+      },
+      sens::Method::verner98);
 }
 
 // With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with the batch
