@@ -11,7 +11,8 @@
 // (Phi' = A Phi, every component error-controlled, as bench/propagation_bench.cpp does) at the
 // same tolerances, and its state-only run at 1e-14, the unit of time.
 //
-// Usage: sens_work_precision [--days=17] [--reps=3] [--csv=PATH]
+// Usage: sens_work_precision [--days=17] [--reps=3] [--per-decade=2] [--csv=PATH]
+// (--per-decade: tolerances per decade of the sweep, 2 = half decades.)
 // Prints a table and writes the CSV (method,tol,seconds,steps,stm_error,time_over_odeint_state).
 #include <time.h>
 
@@ -129,6 +130,7 @@ struct Row {
 int main(int argc, char** argv) {
   double days = 17.0;
   int reps = 3;
+  int per_decade = 2;
   std::string csv;
   for (int a = 1; a < argc; ++a) {
     std::string v;
@@ -136,15 +138,18 @@ int main(int argc, char** argv) {
       days = std::atof(v.c_str());
     } else if (sens_bench::take_flag(argv[a], "--reps", v)) {
       reps = std::atoi(v.c_str());
+    } else if (sens_bench::take_flag(argv[a], "--per-decade", v)) {
+      per_decade = std::atoi(v.c_str());
     } else if (sens_bench::take_flag(argv[a], "--csv", v)) {
       csv = v;
     } else {
-      std::fprintf(stderr, "sens_work_precision: unknown argument '%s' (--days=D --reps=N --csv=PATH)\n", argv[a]);
+      std::fprintf(stderr, "sens_work_precision: unknown argument '%s' (--days=D --reps=N --per-decade=K --csv=PATH)\n",
+                   argv[a]);
       return 1;
     }
   }
-  if (!(days > 0) || reps < 1) {
-    std::fprintf(stderr, "sens_work_precision: --days must be > 0 and --reps >= 1\n");
+  if (!(days > 0) || reps < 1 || per_decade < 1 || per_decade > 20) {
+    std::fprintf(stderr, "sens_work_precision: --days must be > 0, --reps >= 1 and --per-decade in 1..20\n");
     return 1;
   }
   const double tf = days * 86400.0;
@@ -167,7 +172,9 @@ int main(int argc, char** argv) {
   auto sweep = [&](const std::string& name, double min_tol,
                    const std::function<std::pair<long, std::vector<double>>(double)>& run) {
     double best = INFINITY;
-    for (double tol = 1e-10; tol > 0.9 * min_tol; tol /= std::sqrt(10.0)) {
+    for (int k = 0;; ++k) {
+      const double tol = 1e-10 * std::pow(10.0, -static_cast<double>(k) / per_decade);
+      if (!(tol > 0.9 * min_tol)) break;
       std::pair<long, std::vector<double>> out;
       bool failed = false;
       const double t = median_time(reps, [&] {
@@ -182,7 +189,7 @@ int main(int argc, char** argv) {
       rows.push_back({name, tol, t, out.first, err});
       std::printf("%-24s tol %.1e  %8.4f s  %7.2f x odeint state  steps %7ld  STM error %.2e\n", name.c_str(), tol, t,
                   t / t_unit, out.first, err);
-      if (!(err < 0.9 * best) && tol < 1e-13) break;  // no longer improving
+      if (!(err < (per_decade > 2 ? 1.0 : 0.9) * best) && tol < 1e-13) break;  // no longer improving
       best = std::min(best, err);
     }
   };
