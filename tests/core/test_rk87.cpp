@@ -79,20 +79,8 @@ struct MeshRecorder {
 // ---------------------------------------------------------------------------------------------
 // Tableau.
 
-TEST(Rk87Tableau, RowSumsEqualNodes) {
-  for (int s = 0; s < T::stages; ++s) {
-    // Each a_sj is a double rounded from its rational; the tolerance is the resulting rounding
-    // bound (sum_j |a_sj| reaches 74 in row 10, so up to 7e-14 there, below 6e-15 in rows 0-9;
-    // the published rationals themselves satisfy the condition to 1e-17).
-    LD sum = 0;
-    double abs_sum = 0;
-    for (int j = 0; j < T::stages; ++j) {
-      sum += T::a[s][j];
-      abs_sum += std::fabs(T::a[s][j]);
-    }
-    EXPECT_NEAR(static_cast<double>(sum), T::c[s], 4 * std::numeric_limits<double>::epsilon() * abs_sum) << "row " << s;
-  }
-}
+// The row sums and the sparsity pattern of this tableau are checked with every method's
+// (tests/core/test_integrator_methods.cpp, TableauOrder).
 
 TEST(Rk87Tableau, QuadratureConditions) {
   // sum_s b_s c_s^k = 1/(k+1): k = 0..7 for the 8th-order weights, 0..6 for the embedded ones.
@@ -129,36 +117,6 @@ TEST(Rk87Tableau, BushyTreeConditions) {
       EXPECT_NEAR(static_cast<double>(sbh), want, 1e-15) << "bhat, k = " << k;
     }
   }
-}
-
-TEST(Rk87Tableau, SparsityPatternIsExact) {
-  for (int s = 0; s < T::stages; ++s) {
-    bool listed[13] = {};
-    for (int q = 0; q < T::a_nnz[s]; ++q) {
-      const int j = T::a_cols[s][q];
-      ASSERT_LT(j, s) << "a must be strictly lower triangular";
-      if (q > 0) {
-        EXPECT_LT(T::a_cols[s][q - 1], j);
-      }
-      listed[j] = true;
-    }
-    for (int j = 0; j < T::stages; ++j) {
-      if (listed[j]) {
-        EXPECT_NE(T::a[s][j], 0.0) << s << "," << j;
-      } else {
-        EXPECT_EQ(T::a[s][j], 0.0) << s << "," << j;
-      }
-    }
-  }
-  auto check = [](const double* w, const int* cols, int nnz) {
-    bool listed[13] = {};
-    for (int q = 0; q < nnz; ++q) listed[cols[q]] = true;
-    for (int j = 0; j < T::stages; ++j) EXPECT_EQ(listed[j], w[j] != 0.0) << j;
-  };
-  check(T::b, T::b_cols, T::b_nnz);
-  check(T::bhat, T::bhat_cols, T::bhat_nnz);
-  check(T::e, T::e_cols, T::e_nnz);
-  for (int j = 0; j < T::stages; ++j) EXPECT_EQ(T::e[j], T::b[j] - T::bhat[j]);
 }
 
 // ---------------------------------------------------------------------------------------------
