@@ -124,13 +124,19 @@ TEST(CliPlugins, TextFromPluginsIsEscaped) {
   const CliRun j = run_cli({"list", "--json"}, dir.path(), plugin_path(plugins.path()));
   ASSERT_EQ(j.exit_code, 0) << j.err;
   EXPECT_EQ(j.out.find('\x1b'), std::string::npos);
-  for (const auto& m : parse_json(j.out)["models"]) {
+  // (The document is held in a variable: a range-for over a member of the temporary that
+  // parse_json returns would read it after its destruction, which ASan caught.)
+  const auto doc = parse_json(j.out);
+  bool found = false;
+  for (const auto& m : doc["models"]) {
     if (m["name"] == "escapes") {
+      found = true;
       EXPECT_EQ(m["description"],
                 "line one\nline two\r\x1b[31mred\x1b[0m \xc2\x9b"
                 "2J");
     }
   }
+  EXPECT_TRUE(found) << j.out;
 }
 
 // Item 15: the host did not terminate the plugin's 1024-byte error buffer.
