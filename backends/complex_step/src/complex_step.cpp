@@ -32,10 +32,7 @@ class Backend final : public SensitivityBackend {
         jac(static_cast<std::size_t>(ny) * w);
     for (int k = 0; k < w; ++k) steps[k] = step * std::max(std::abs(z[k]), 1.0);
     diff::complex_step_jacobian(map, w, ny, z.data(), steps.data(), y.data(), jac.data());
-    r.xf.assign(y.begin(), y.begin() + r.n);
-    store_jacobian(r, jac);
-    store_outputs(r, p, map.outputs_reached(), y, &jac, nullptr, 0);
-    map.finish(r);
+    map.store(r, y, &jac, nullptr, 0);
     return r;
   }
 };

@@ -20,10 +20,7 @@ class Backend final : public SensitivityBackend {
     const std::vector<double> z = map.nominal_inputs();
     std::vector<double> y(static_cast<std::size_t>(ny)), jac(static_cast<std::size_t>(ny) * w);
     diff::dual_jacobian(map, w, ny, z.data(), y.data(), jac.data());
-    r.xf.assign(y.begin(), y.begin() + r.n);
-    store_jacobian(r, jac);
-    store_outputs(r, p, map.outputs_reached(), y, &jac, nullptr, 0);
-    map.finish(r);
+    map.store(r, y, &jac, nullptr, 0);
     return r;
   }
 };

@@ -85,7 +85,6 @@ class Backend final : public SensitivityBackend {
       for (int k = 0; k < w; ++k) h1[k] = h2[k] = fixed_step * std::max(std::abs(z[k]), 1.0);
       diff::central_jacobian(map, st, w, ny, z.data(), h1.data(), jac.data());
     }
-    store_jacobian(r, jac);
     const int w2 = second_order_inputs(r);
     if (p.order == 2) {
       // The centre of the pure stencils is F(z0) on the same map as the others.
@@ -93,9 +92,8 @@ class Backend final : public SensitivityBackend {
       if (frozen) map(z.data(), centre.data());
       hess.resize(static_cast<std::size_t>(ny) * w2 * w2);
       diff::central_hessian(map, st, w, w2, ny, z.data(), h2.data(), centre.data(), hess.data());
-      store_hessian(r, hess, w2);
     }
-    store_outputs(r, p, map.outputs_reached(), y, &jac, p.order == 2 ? &hess : nullptr, w2);
+    map.store(r, y, &jac, p.order == 2 ? &hess : nullptr, w2);
     if (auto_step) {
       std::string text = "finite-difference: steps (relative to max(|z_j|, 1)) chosen by the search:";
       for (int k = 0; k < w; ++k) text += fmt::format(" {:.1e}", h1[k] / std::max(std::abs(z[k]), 1.0));
@@ -111,7 +109,6 @@ class Backend final : public SensitivityBackend {
       r.outputs.clear();
       r.diagnostics.push_back("finite-difference: a perturbed run failed; only xf is given");
     }
-    map.finish(r);
     return r;
   }
 };

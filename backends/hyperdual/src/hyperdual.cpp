@@ -40,11 +40,7 @@ class Backend final : public SensitivityBackend {
       hess.resize(static_cast<std::size_t>(ny) * w * w);
       diff::hyperdual_hessian(map, w, ny, z.data(), y.data(), jac.data(), hess.data());
     }
-    r.xf.assign(y.begin(), y.begin() + r.n);
-    store_jacobian(r, jac);
-    if (p.order == 2) store_hessian(r, hess, w2);
-    store_outputs(r, p, map.outputs_reached(), y, &jac, p.order == 2 ? &hess : nullptr, w2);
-    map.finish(r);
+    map.store(r, y, &jac, p.order == 2 ? &hess : nullptr, w2);
     return r;
   }
 };

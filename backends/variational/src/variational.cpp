@@ -190,12 +190,8 @@ class Backend final : public SensitivityBackend {
       jac.resize(static_cast<std::size_t>(ny) * w);
       hess.resize(static_cast<std::size_t>(ny) * w * w);
       diff::hyperdual_hessian(map, w, ny, z.data(), y.data(), jac.data(), hess.data());
-      store_hessian(r, hess, w);
     }
-    r.xf.assign(y.begin(), y.begin() + r.n);
-    if (p.order >= 1) store_jacobian(r, jac);
-    store_outputs(r, p, map.outputs_reached(), y, p.order >= 1 ? &jac : nullptr, p.order == 2 ? &hess : nullptr, w);
-    map.finish(r);
+    map.store(r, y, p.order >= 1 ? &jac : nullptr, p.order == 2 ? &hess : nullptr, w);
     return r;
   }
 };

@@ -192,6 +192,11 @@ class PropagationMap {
   }
 
   [[nodiscard]] bool failed() const { return m_status != IntegrationStatus::success; }
+  // Writes the map's value y = (xf | x(t_1) | ...), its Jacobian (nullptr at order 0) and its
+  // second derivatives over the first w2 inputs (nullptr below order 2) into the Result (xf, STM,
+  // dxf/du, dxf/dp, STT, d2xf/dz2, the outputs reached), then the outcome (finish()).
+  void store(Result& r, const std::vector<double>& y, const std::vector<double>* jac, const std::vector<double>* hess,
+             int w2) const;
   // Records the outcome in the Result: status, message and t_end (tf on success).
   void finish(Result& r) const {
     r.status = m_status;
@@ -337,6 +342,15 @@ inline void store_outputs(Result& r, const Problem& p, std::size_t reached, cons
       store_hessian_into(o, n, r.m, r.q, hess->data() + row * static_cast<std::size_t>(w2) * w2, w2);
     r.outputs.push_back(std::move(o));
   }
+}
+
+inline void PropagationMap::store(Result& r, const std::vector<double>& y, const std::vector<double>* jac,
+                                  const std::vector<double>* hess, int w2) const {
+  r.xf.assign(y.begin(), y.begin() + r.n);
+  if (jac != nullptr) store_jacobian(r, *jac);
+  if (hess != nullptr) store_hessian(r, *hess, w2);
+  store_outputs(r, m_p, m_reached, y, jac, hess, w2);
+  finish(r);
 }
 
 SENS_END_NAMESPACE
