@@ -211,7 +211,7 @@ TEST(EngineValidation, PropagateValidatesBeforeCallingTheBackend) {
 
 TEST(EngineValidation, UnknownBackendOptionListsTheAcceptedOnes) {
   Problem p = leo_problem();
-  p.options["bogus"] = "1";
+  p.options.emplace("bogus", "1");  // (not operator[] = "1": GCC 12 -Wrestrict misfires on it here)
   expect_error([&] { (void)sens::propagate(two_body(), variational, p); }, ErrorKind::not_found,
                "backend 'variational' has no option 'bogus'; its options are: rhs");
   const FirstOrderOnly first;

@@ -26,6 +26,27 @@
 #define SENS_HD_INLINE inline
 #endif
 
+// SENS_HOST_CLONES: function multiversioning (GCC / Clang `target_clones`) on the few host
+// functions where a propagation spends its time: the integrator's drivers (rk87_core.hpp), the
+// per-step maps of `parallel` (stepwise.hpp) and a model's right-hand side (model_adapter.hpp).
+// Each is compiled three times, for AVX-512F, AVX2 and the baseline x86-64, and the dynamic
+// loader picks the copy for the CPU it runs on (an ifunc), so the default, portable build runs
+// the vector width of the machine. The copies perform the same IEEE operations in the same order
+// (no contraction: -ffp-contract=off; no reassociation without fast-math), so the results are the
+// same bits on every CPU; tests/core/test_cpu_dispatch.cpp checks a propagation against numbers
+// from a build without the clones. On where the build defines SENS_CPU_DISPATCH (the CMake option
+// of that name, on by default where the compiler supports it); off under CUDA compilers and where
+// the build targets AVX2 or more already (SENS_NATIVE).
+#if defined(SENS_CPU_DISPATCH) && !defined(__CUDACC__) && !defined(__CUDACC_RTC__) && !defined(__AVX2__)
+#define SENS_HOST_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+// The same, with every call inside the function inlined into each copy (GCC does not inline a
+// baseline function into a copy for another instruction set by itself): for a model's rhs.
+#define SENS_HOST_CLONES_FLAT __attribute__((target_clones("avx512f", "avx2", "default"), flatten))
+#else
+#define SENS_HOST_CLONES
+#define SENS_HOST_CLONES_FLAT
+#endif
+
 // Every public declaration lives in the inline namespace sens::v<ABI> (see version.hpp).
 #define SENS_BEGIN_NAMESPACE \
   namespace sens {           \

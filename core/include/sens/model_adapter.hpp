@@ -20,6 +20,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 SENS_BEGIN_NAMESPACE
 
@@ -107,6 +108,23 @@ struct ModelTraits {
   }
 };
 
+// The model's rhs in a derivative scalar, where an STM or STT run spends much of its time: one
+// copy per instruction set with the model's code and the scalar arithmetic inlined into each
+// (SENS_HOST_CLONES_FLAT, config.hpp), like the integrator's stage loops, so that dual and
+// hyper-dual arithmetic runs at the machine's vector width. The double rhs is called directly.
+// P is double or the scalar S.
+template <class M, class S, class P>
+SENS_HOST_CLONES_FLAT void model_rhs_cloned(double t, const S* x, const S* u, const P* p, S* dxdt) {
+  M::template rhs<S>(t, x, u, p, dxdt);
+}
+template <class M, class S, class P>
+inline void model_rhs(double t, const S* x, const S* u, const P* p, S* dxdt) {
+  if constexpr (std::is_same_v<S, double>)
+    M::template rhs<S>(t, x, u, p, dxdt);
+  else
+    model_rhs_cloned<M, S, P>(t, x, u, p, dxdt);
+}
+
 }  // namespace detail
 
 // What a model struct must provide (see the top of this file).
@@ -159,7 +177,7 @@ class ModelDynamics final : public Dynamics {
 
 #define SENS_DEFINE_RHS(S)                                                              \
   void rhs(double t, const S* x, const S* u, const double* p, S* dxdt) const override { \
-    if constexpr (detail::ModelHasRhs<M>) M::template rhs<S>(t, x, u, p, dxdt);         \
+    if constexpr (detail::ModelHasRhs<M>) detail::model_rhs<M, S>(t, x, u, p, dxdt);    \
   }
   SENS_FOR_EACH_SCALAR(SENS_DEFINE_RHS)
 #undef SENS_DEFINE_RHS
@@ -168,11 +186,12 @@ class ModelDynamics final : public Dynamics {
 #define SENS_DEFINE_RHS_P(S)                                                       \
   void rhs(double t, const S* x, const S* u, const S* p, S* dxdt) const override { \
     if constexpr (detail::ModelTakesScalarParameters<M, S>) {                      \
-      M::template rhs<S>(t, x, u, p, dxdt);                                        \
+      detail::model_rhs<M, S>(t, x, u, p, dxdt);                                   \
     } else if constexpr (detail::ModelHasRhs<M>) {                                 \
-      std::array<double, (q > 0 ? q : 1)> pv{};                                    \
+      std::array<double, (q > 0 ? q : 1)> pv;                                      \
+      pv.fill(0.0);                                                                \
       for (int i = 0; i < q; ++i) pv[i] = value(p[i]);                             \
-      M::template rhs<S>(t, x, u, pv.data(), dxdt);                                \
+      detail::model_rhs<M, S>(t, x, u, pv.data(), dxdt);                           \
     }                                                                              \
   }
   SENS_FOR_EACH_DERIVATIVE_SCALAR(SENS_DEFINE_RHS_P)

@@ -139,17 +139,41 @@ SENS_HD_INLINE V row_sum(const V* __restrict__ k, int stride, int i) {
   return row_sum<T, R>(make_int_seq<row_nnz<T, R>()>{}, k, stride, i);
 }
 
+// The loops over the flat double arrays of the scalar families (combine, increment and
+// compensated_update below), one copy per instruction set (SENS_HOST_CLONES, config.hpp): the
+// dual and hyper-dual stage combinations, most of the integrator's own time in an STM or STT run,
+// at the machine's vector width. (The plain double state keeps the direct loop: n components,
+// too few for a dispatched call to pay.)
+template <class T, int R>
+SENS_HOST_CLONES SENS_HD inline void combine_flat(int m, double h, const double* __restrict__ xf,
+                                                  const double* __restrict__ kf, double* __restrict__ yf) {
+  for (int i = 0; i < m; ++i) yf[i] = xf[i] + h * row_sum<T, R>(kf, m, i);
+}
+template <class T>
+SENS_HOST_CLONES SENS_HD inline void increment_flat(int m, double h, const double* __restrict__ kf,
+                                                    double* __restrict__ df) {
+  for (int i = 0; i < m; ++i) df[i] = h * row_sum<T, T::stages>(kf, m, i);
+}
+template <class T>
+SENS_HOST_CLONES SENS_HD inline void compensated_update_flat(int m, double h, const double* __restrict__ xf,
+                                                             const double* __restrict__ ef,
+                                                             const double* __restrict__ kf, double* __restrict__ yf,
+                                                             double* __restrict__ enf) {
+  for (int i = 0; i < m; ++i) {
+    const double d = h * row_sum<T, T::stages>(kf, m, i) + ef[i];
+    yf[i] = xf[i] + d;
+    enf[i] = (xf[i] - yf[i]) + d;
+  }
+}
+
 // y_i = x_i + h * row_sum_i over n components; on the flat double array when S is a sens scalar
 // family (the same bits, one tight loop).
 template <class T, int R, class S>
 SENS_HD inline void combine(int n, double h, const S* __restrict__ x, const S* __restrict__ k, S* __restrict__ y) {
   constexpr int parts = FlatParts<S>::value;
   if constexpr (parts > 0) {
-    const double* xf = reinterpret_cast<const double*>(x);
-    const double* kf = reinterpret_cast<const double*>(k);
-    double* yf = reinterpret_cast<double*>(y);
-    const int m = n * parts;
-    for (int i = 0; i < m; ++i) yf[i] = xf[i] + h * row_sum<T, R>(kf, m, i);
+    combine_flat<T, R>(n * parts, h, reinterpret_cast<const double*>(x), reinterpret_cast<const double*>(k),
+                       reinterpret_cast<double*>(y));
   } else {
     for (int i = 0; i < n; ++i) y[i] = x[i] + h * row_sum<T, R>(k, n, i);
   }
@@ -160,10 +184,7 @@ template <class T, class S>
 SENS_HD inline void increment(int n, double h, const S* __restrict__ k, S* __restrict__ dx) {
   constexpr int parts = FlatParts<S>::value;
   if constexpr (parts > 0) {
-    const double* kf = reinterpret_cast<const double*>(k);
-    double* df = reinterpret_cast<double*>(dx);
-    const int m = n * parts;
-    for (int i = 0; i < m; ++i) df[i] = h * row_sum<T, T::stages>(kf, m, i);
+    increment_flat<T>(n * parts, h, reinterpret_cast<const double*>(k), reinterpret_cast<double*>(dx));
   } else {
     for (int i = 0; i < n; ++i) dx[i] = h * row_sum<T, T::stages>(k, n, i);
   }
@@ -190,17 +211,9 @@ SENS_HD inline void compensated_update(int n, double h, const S* __restrict__ x,
                                        const S* __restrict__ k, S* __restrict__ x_new, S* __restrict__ e_new) {
   constexpr int parts = FlatParts<S>::value;
   if constexpr (parts > 0) {
-    const double* xf = reinterpret_cast<const double*>(x);
-    const double* ef = reinterpret_cast<const double*>(e);
-    const double* kf = reinterpret_cast<const double*>(k);
-    double* yf = reinterpret_cast<double*>(x_new);
-    double* enf = reinterpret_cast<double*>(e_new);
-    const int m = n * parts;
-    for (int i = 0; i < m; ++i) {
-      const double d = h * row_sum<T, T::stages>(kf, m, i) + ef[i];
-      yf[i] = xf[i] + d;
-      enf[i] = (xf[i] - yf[i]) + d;
-    }
+    compensated_update_flat<T>(n * parts, h, reinterpret_cast<const double*>(x), reinterpret_cast<const double*>(e),
+                               reinterpret_cast<const double*>(k), reinterpret_cast<double*>(x_new),
+                               reinterpret_cast<double*>(e_new));
   } else {
     for (int i = 0; i < n; ++i) {
       const S d = h * row_sum<T, T::stages>(k, n, i) + e[i];
