@@ -28,12 +28,11 @@
 
 // SENS_HOST_CLONES: function multiversioning (GCC / Clang `target_clones`) on the few host
 // functions where an STM or STT propagation spends its time: the stage loops over the flat double
-// arrays of the derivative scalars (rk87_core.hpp: combine_flat, increment_flat,
-// compensated_update_flat) and a model's rhs in a derivative scalar (model_adapter.hpp). Each is
-// compiled three times, for AVX-512F, AVX2 and the baseline x86-64, and the dynamic loader picks
-// the copy for the CPU it runs on (an ifunc), so the default, portable build runs the vector
-// width of the machine. The copies perform the same IEEE operations in the same order (no
-// contraction: -ffp-contract=off; no reassociation without fast-math), so the results are the
+// arrays of the derivative scalars (rk87_core.hpp, *_flat) and a model's rhs in a derivative
+// scalar (model_adapter.hpp). Each is compiled for AVX-512F, AVX2 and the baseline x86-64, and the
+// dynamic loader picks the copy for the CPU it runs on (an ifunc), so the default, portable build
+// runs the vector width of the machine. The copies do the same IEEE operations in the same order
+// (no contraction: -ffp-contract=off; no reassociation without fast-math), so the results are the
 // same bits on every CPU; tests/backends/test_cpu_dispatch.cpp checks propagations against digests
 // from a build without the copies. On where the build defines SENS_CPU_DISPATCH (the CMake option
 // of that name, on by default where the compiler supports it); off under CUDA compilers and where
