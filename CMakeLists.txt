@@ -14,7 +14,7 @@ option(SENS_SANITIZE "Build everything with AddressSanitizer and UndefinedBehavi
 option(SENS_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(SENS_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
 option(SENS_CPU_DISPATCH
-       "Compile the integrator's stepping and the models' right-hand sides for AVX-512F, AVX2 and baseline x86-64, picked at run time (where the compiler supports target_clones)"
+       "Compile the integrator's stage loops and the models' derivative-scalar right-hand sides for AVX-512F, AVX2 and baseline x86-64, picked at load time (where the compiler supports target_clones)"
        ON)
 option(SENS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SENS_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)

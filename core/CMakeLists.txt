@@ -22,13 +22,13 @@ target_include_directories(sens_core PUBLIC
 target_compile_features(sens_core PUBLIC cxx_std_20)
 target_compile_options(sens_core PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>
                                         $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false>)
-# The registry uses the build tree's plugins only while this libsens is the build tree's; an
-# installed one finds <its own folder>/sens/plugins at run time (core/src/registry.cpp).
 # Per-CPU copies of the hot host functions (SENS_HOST_CLONES, config.hpp; cmake/SensWarnings.cmake
 # decides whether the compiler can), for every user of sens::core alike.
 if(SENS_CPU_DISPATCH_ACTIVE)
   target_compile_definitions(sens_core PUBLIC SENS_CPU_DISPATCH)
 endif()
+# The registry uses the build tree's plugins only while this libsens is the build tree's; an
+# installed one finds <its own folder>/sens/plugins at run time (core/src/registry.cpp).
 target_compile_definitions(sens_core
   PRIVATE SENS_BUILD_LIB_DIR="${CMAKE_LIBRARY_OUTPUT_DIRECTORY}" SENS_BUILD_PLUGIN_DIR="${SENS_BUILD_PLUGIN_DIR}")
 target_link_libraries(sens_core
