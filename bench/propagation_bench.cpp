@@ -64,6 +64,7 @@
 #pragma GCC diagnostic pop
 #include <fmt/format.h>
 
+#include <sens/backend_support.hpp>
 #include <sens/backends/complex_step.hpp>
 #include <sens/backends/dual.hpp>
 #include <sens/backends/finite_difference.hpp>
@@ -287,6 +288,31 @@ void bench_sens(benchmark::State& st, const sens::SensitivityBackend* backend, d
   st.counters["rhs_evals"] = static_cast<double>(r.rhs_evaluations);
 }
 
+// The state through the generic driver: rk87_integrate over the virtual Dynamics::rhs, one
+// indirect call per stage, the path of every state-only run before the model's compiled
+// integration (Dynamics::integrate_compiled); the same bits, kept to measure what that buys.
+void bench_generic_state(benchmark::State& st, double days) {
+  Fixture& f = fixture();
+  sens::IntegratorOptions opt;
+  opt.rtol = opt.atol = k_tol;
+  opt.compensated = g_compensated;
+  const std::vector<double> params = sens::default_parameters(f.dynamics);
+  const sens::Dynamics* dynamics = &f.dynamics;
+  benchmark::DoNotOptimize(dynamics);  // opaque: the calls stay virtual, as from a plugin
+  const sens::BoundRhs<double> rhs{*dynamics, nullptr, params.data()};
+  sens::Rk87Workspace<double> ws(6);
+  std::vector<double> x;
+  sens::IntegrationStats stats;
+  for (auto _ : st) {
+    x = f.x0;
+    stats = sens::rk87_integrate(rhs, 6, 6, 0.0, days * k_day, x.data(), opt, ws);
+    benchmark::DoNotOptimize(x.data());
+    benchmark::ClobberMemory();
+  }
+  st.counters["steps"] = static_cast<double>(stats.steps);
+  st.counters["rhs_evals"] = static_cast<double>(stats.rhs_evaluations);
+}
+
 template <std::size_t N, class System>
 void bench_odeint(benchmark::State& st, double days) {
   const std::vector<double> x0 = fixture().x0;
@@ -442,6 +468,19 @@ std::string markdown(const Tables& tb, const std::string& host, const std::strin
   o << "Median over the rows: odeint state / sens state = " << fmt_r(speed) << " (" << verdict(speed, 1.25, true)
     << "), sens STM/state = " << fmt_r(stm) << " (" << verdict(stm, 3.0, false) << "), sens STT/state = " << fmt_r(stt)
     << " (" << verdict(stt, 12.0, false) << ").\n\n";
+  o << "The state through the generic driver (the virtual rhs, one indirect call per stage: every "
+       "state-only run before the model's compiled integration): ";
+  {
+    bool first_row = true;
+    for (double d : tb.rows) {
+      const double g = tb.t("sens.generic", "state", d), c = tb.t("sens.variational", "state", d),
+                   o0 = tb.t("odeint.rkf78", "state", d);
+      o << (first_row ? "" : "; ") << tof_label(d) << " d: " << fmt_s(g) << " s, generic / compiled = " << fmt_r(g / c)
+        << ", odeint state / generic = " << fmt_r(o0 / g);
+      first_row = false;
+    }
+  }
+  o << ".\n\n";
   // Odeint's augmented runs take more steps (its error control covers every component), so its
   // ratios per step are the cost of the hand-written equations alone.
   o << "Odeint's ratios per step (time per accepted step, STM or STT run over state run): ";
@@ -573,6 +612,7 @@ int main(int argc, char** argv) {
   for (double d : rows) {
     const std::string l = tof_label(d);
     add("sens.variational/state/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.variational, d, 0, {}); });
+    add("sens.generic/state/" + l, [d](benchmark::State& st) { bench_generic_state(st, d); });
     add("sens.variational/stm/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.variational, d, 1, {}); });
     add("sens.variational/stt/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.variational, d, 2, {}); });
     add("odeint.rkf78/state/" + l, [d](benchmark::State& st) { bench_odeint<6, baseline::StateSystem>(st, d); });

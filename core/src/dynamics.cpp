@@ -9,6 +9,11 @@
 SENS_BEGIN_NAMESPACE
 
 Dynamics::~Dynamics() = default;
+
+bool Dynamics::integrate_compiled(double, double, double*, const double*, const double*, const IntegratorOptions&,
+                                  StepObserver, IntegrationStats&) const {
+  return false;
+}
 Monitor::~Monitor() = default;
 
 std::vector<double> default_parameters(const Dynamics& d) {

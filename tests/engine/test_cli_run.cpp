@@ -18,9 +18,10 @@ namespace {
 using namespace sens;
 using namespace sens::test;
 
-// Propagations of the LEO of about 0.2 s and 2 s here (order 0, rtol 1e-14), and one of hours.
+// Propagations of the LEO of about 0.1 s and 2.4 s here (order 0, rtol 1e-14, the model's compiled
+// state integration), and one of hours.
 const std::string half_second_tof = "2e7";
-const std::string two_seconds_tof = "2e8";
+const std::string two_seconds_tof = "6e8";
 const std::string hours_tof = "1e12";
 
 std::vector<std::string> long_run(const std::string& tof, std::vector<std::string> extra = {}) {
@@ -99,7 +100,7 @@ std::string run_on_terminal(const std::vector<std::string>& args) {
 TEST(CliRun, OnATerminalRunsLongerThanASecondShowTheirProgress) {
   const std::string slow = run_on_terminal(long_run(two_seconds_tof, {"--json", "/dev/null"}));
   EXPECT_NE(slow.find("\rsens: t = "), std::string::npos) << slow;
-  EXPECT_NE(slow.find("% of [0, 2e+08]"), std::string::npos) << slow;
+  EXPECT_NE(slow.find("% of [0, 6e+08]"), std::string::npos) << slow;
   const std::string fast = run_on_terminal(long_run("1e5", {"--json", "/dev/null"}));
   EXPECT_EQ(fast.find("sens: t = "), std::string::npos) << fast;
 }

@@ -139,7 +139,7 @@ Result propagate_stepwise(std::string_view backend, const Dynamics& d, const Pro
         monitored(p, [&rec](double tj, double hj, const double* xj, const double* xn) { return rec(tj, hj, xj, xn); });
     BoundRhs<double> f{d, p.u.data(), p.params.data()};
     Rk87Workspace<double> ws(n);
-    stats = rk87_integrate(f, n, n, p.t0, p.tf, r.xf.data(), p.integrator, ws, obs);
+    stats = integrate_double(f, p.t0, p.tf, r.xf.data(), p.integrator, ws, obs);
     if (stats.status == IntegrationStatus::success) {
       const auto t_end = Clock::now();
       rec.flush();

@@ -89,17 +89,23 @@ struct MeshRecorder {
   }
 };
 
-// Adaptive integration of `size` scalars S from p.t0 to p.tf with step control on the first n_err,
-// recording the mesh into r when the problem asks for it.
-template <class S, class Rhs>
-IntegrationStats integrate_state(Rhs& f, int size, int n_err, const Problem& p, S* x, Result& r) {
-  Rk87Workspace<S> ws(size);
-  if (p.record_mesh) {
-    auto obs = monitored(p, MeshRecorder{&r.mesh_t, &r.mesh_h});
-    return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws, obs);
-  }
-  auto obs = monitored(p, rk87::NoObserver{});
-  return rk87_integrate(f, size, n_err, p.t0, p.tf, x, p.integrator, ws, obs);
+// Adaptive integration of the double state x (n = d.state_dim() values, in/out) from t0 to tf
+// through f = BoundRhs<double>: rk87_integrate(f, n, n, ...) with its argument checks and its
+// outcomes, by the model's compiled integration when its Dynamics has one
+// (Dynamics::integrate_compiled: the same bits, without an indirect call per stage), by the
+// generic driver over f otherwise. obs as for rk87_integrate (void or bool).
+template <class Observer>
+IntegrationStats integrate_double(const BoundRhs<double>& f, double t0, double tf, double* x,
+                                  const IntegratorOptions& opt, Rk87Workspace<double>& ws, Observer& obs) {
+  const int n = f.d.state_dim();
+  detail::rk87_validate(n, n, t0, tf, opt);
+  const StepObserver erased{[](void* ctx, double t, double h, const double* xj, const double* xn) {
+                              return rk87::detail::observe(*static_cast<Observer*>(ctx), t, h, xj, xn, 0);
+                            },
+                            &obs};
+  IntegrationStats stats;
+  if (f.d.integrate_compiled(t0, tf, x, f.u, f.p, opt, erased, stats)) return stats;
+  return rk87_integrate(f, n, n, t0, tf, x, opt, ws, obs);
 }
 
 // Observes accepted steps and fills the states at the requested output times (Problem::times) of
@@ -231,6 +237,17 @@ class PropagationMap {
   }
 
  private:
+  // The adaptive run: the double state of a BoundRhs<double> through integrate_double (the
+  // model's compiled integration), every other scalar through rk87_integrate.
+  template <class S, class F, class Observer>
+  IntegrationStats adaptive(F& f, S* xf, Rk87Workspace<S>& ws, Observer& obs) {
+    if constexpr (std::is_same_v<F, BoundRhs<double>>) {
+      return integrate_double(f, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
+    } else {
+      return rk87_integrate(f, m_d.state_dim(), m_d.state_dim(), m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
+    }
+  }
+
   template <class S, class F>
   void integrate(F& f, const S* z, S* y) {
     const int n = m_d.state_dim();
@@ -252,11 +269,11 @@ class PropagationMap {
     } else if (m_p.record_mesh && !m_recorded) {
       auto obs =
           monitored(m_p, BothObservers<MeshRecorder, OutputCollector<S, F>>{{&m_r.mesh_t, &m_r.mesh_h}, outputs});
-      stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
+      stats = adaptive(f, xf, ws, obs);
       m_recorded = true;
     } else {
       auto obs = monitored(m_p, BothObservers<rk87::NoObserver, OutputCollector<S, F>>{{}, outputs});
-      stats = rk87_integrate(f, n, n, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
+      stats = adaptive(f, xf, ws, obs);
     }
     m_reached = std::min(m_reached, outputs.next);
     if (stats.status != IntegrationStatus::success && m_status == IntegrationStatus::success) {

@@ -47,6 +47,15 @@
 #define SENS_HOST_CLONES_FLAT
 #endif
 
+// SENS_HOST_FLATTEN: every call inside the function inlined into it (GCC / Clang `flatten`): the
+// model's compiled state integration (model_adapter.hpp), the integrator with the model's rhs
+// in one function. Empty under CUDA compilers and other compilers.
+#if defined(__GNUC__) && !defined(__CUDACC__) && !defined(__CUDACC_RTC__)
+#define SENS_HOST_FLATTEN __attribute__((flatten))
+#else
+#define SENS_HOST_FLATTEN
+#endif
+
 // Every public declaration lives in the inline namespace sens::v<ABI> (see version.hpp).
 #define SENS_BEGIN_NAMESPACE \
   namespace sens {           \

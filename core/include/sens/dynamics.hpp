@@ -11,6 +11,7 @@
 
 #include <complex>
 #include <sens/config.hpp>
+#include <sens/integrator/options.hpp>
 #include <sens/model.hpp>
 #include <sens/scalar_family.hpp>
 #include <span>
@@ -19,6 +20,15 @@
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
+
+// An observer of the accepted steps of a compiled state integration (Dynamics::integrate_compiled),
+// type-erased so that it crosses the plugin boundary: fn(ctx, t_j, h_j, x_j, x_j+1) after each
+// accepted step, x_j being the state at the start of the step (valid during the call only);
+// false stops the integration (status cancelled). fn == nullptr observes nothing.
+struct StepObserver {
+  bool (*fn)(void* ctx, double t, double h, const double* x, const double* x_next) = nullptr;
+  void* ctx = nullptr;
+};
 
 class Dynamics {
  public:
@@ -61,6 +71,19 @@ class Dynamics {
 #define SENS_DECLARE_RHS_P(S) virtual void rhs(double t, const S* x, const S* u, const S* p, S* dxdt) const = 0;
   SENS_FOR_EACH_DERIVATIVE_SCALAR(SENS_DECLARE_RHS_P)
 #undef SENS_DECLARE_RHS_P
+
+  // The adaptive integration of the plain double state x (state_dim() values, in/out) from t0 to
+  // tf with the controls u and the parameters p of rhs(), compiled where the model is: the
+  // integrator of rk87_core.hpp (the method of opt) instantiated for the model's dimension with
+  // its rhs inlined, so no indirect call per stage. The same IEEE operations in the same order as
+  // rk87_integrate over rhs(), hence the same steps, the same bits and the same stats. Returns
+  // false, touching nothing, when this Dynamics has none (the default: a Dynamics written by hand
+  // gets the generic driver); true with the outcome in stats otherwise. The caller has checked the
+  // arguments (rk87_integrate's checks; backend_support.hpp, integrate_double). Exceptions from
+  // the observer pass through.
+  [[nodiscard]] virtual bool integrate_compiled(double t0, double tf, double* x, const double* u, const double* p,
+                                                const IntegratorOptions& opt, StepObserver obs,
+                                                IntegrationStats& stats) const;
 
   // Optional outputs y = g(t, x, u; p) a model may define beside its dynamics (the shuttle's
   // heating rate), for path constraints in optimal control; output_dim() == 0 when there are none.

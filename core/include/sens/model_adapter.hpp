@@ -17,10 +17,13 @@
 #include <array>
 #include <concepts>
 #include <sens/dynamics.hpp>
+#include <sens/integrator/methods.hpp>
+#include <sens/integrator/rk87_core.hpp>
 #include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 SENS_BEGIN_NAMESPACE
 
@@ -125,6 +128,46 @@ inline void model_rhs(double t, const S* x, const S* u, const P* p, S* dxdt) {
     model_rhs_cloned<M, S, P>(t, x, u, p, dxdt);
 }
 
+// The model's double rhs with u and p bound, and the type-erased observer, as the integrator of
+// rk87_core.hpp takes them: both inline, so that the compiled state integration below has the
+// model's code in its stage loop.
+template <class M>
+struct InlineModelRhs {
+  const double* u;
+  const double* p;
+  void operator()(double t, const double* x, double* dxdt) const { M::template rhs<double>(t, x, u, p, dxdt); }
+};
+struct ErasedObserver {
+  StepObserver obs;
+  bool operator()(double t, double h, const double* x, const double* x_next) const {
+    return obs.fn == nullptr || obs.fn(obs.ctx, t, h, x, x_next);
+  }
+};
+
+// Dynamics::integrate_compiled of ModelDynamics<M>: rk87::integrate of the method of opt for
+// M::state_dim components, flattened (SENS_HOST_FLATTEN) so that the stages, the model's rhs,
+// the error norm and the controller are one function with the dimension a constant. The same
+// template as every other path, hence the same operations in the same order.
+template <class M>
+SENS_HOST_FLATTEN IntegrationStats compiled_state_integration(double t0, double tf, double* x, const double* u,
+                                                              const double* p, const IntegratorOptions& opt,
+                                                              StepObserver obs) {
+  constexpr int n = M::state_dim;
+  InlineModelRhs<M> f{u, p};
+  ErasedObserver o{obs};
+  return with_tableau(opt.method, [&](auto tab) {
+    using T = decltype(tab);
+    constexpr long size = rk87::workspace_size<T>(n);
+    if constexpr (size <= 1024) {  // on the stack up to 8 KiB
+      double work[size];
+      return rk87::integrate<T>(f, n, n, t0, tf, x, opt, work, o);
+    } else {
+      std::vector<double> work(static_cast<std::size_t>(size));
+      return rk87::integrate<T>(f, n, n, t0, tf, x, opt, work.data(), o);
+    }
+  });
+}
+
 }  // namespace detail
 
 // What a model struct must provide (see the top of this file).
@@ -181,6 +224,16 @@ class ModelDynamics final : public Dynamics {
   }
   SENS_FOR_EACH_SCALAR(SENS_DEFINE_RHS)
 #undef SENS_DEFINE_RHS
+
+  bool integrate_compiled(double t0, double tf, double* x, const double* u, const double* p,
+                          const IntegratorOptions& opt, StepObserver obs, IntegrationStats& stats) const override {
+    if constexpr (detail::ModelHasRhs<M> && detail::ModelHasStateDim<M>) {
+      stats = detail::compiled_state_integration<M>(t0, tf, x, u, p, opt, obs);
+      return true;
+    } else {
+      return Dynamics::integrate_compiled(t0, tf, x, u, p, opt, obs, stats);
+    }
+  }
 
   bool parameter_derivatives() const override { return detail::ModelTakesScalarParameters<M, Dual<1>>; }
 #define SENS_DEFINE_RHS_P(S)                                                       \
