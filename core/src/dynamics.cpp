@@ -9,12 +9,13 @@
 SENS_BEGIN_NAMESPACE
 
 Dynamics::~Dynamics() = default;
+Monitor::~Monitor() = default;
 
+// A Dynamics written by hand has no compiled state integration: the callers use rhs().
 bool Dynamics::integrate_compiled(double, double, double*, const double*, const double*, const IntegratorOptions&,
                                   StepObserver, IntegrationStats&) const {
   return false;
 }
-Monitor::~Monitor() = default;
 
 std::vector<double> default_parameters(const Dynamics& d) {
   std::vector<double> p;
