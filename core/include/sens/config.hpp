@@ -26,6 +26,28 @@
 #define SENS_HD_INLINE inline
 #endif
 
+// SENS_UNROLL: unroll the loop that follows completely (its trip count is a constant of at most
+// 64). For the component loops of Dual<N> (dual.hpp): unrolled before GCC's scalar replacement of
+// aggregates runs, a result such as dxdt[3] = k * x[0] goes straight into its destination;
+// rolled, it was assembled in a stack temporary by stores of mixed widths and copied out with wide
+// loads, each waiting on a failed store forward (most of the samples of a Dual<6> rhs). Measured
+// (docs/integrator.md): dual and variational STM runs 0.69-0.71x the time. The operations and
+// their order do not change. Not used in hyper_dual.hpp: unrolled, HyperDual<6>'s packed Hessian
+// loops become scalar code that runs at the same speed as the vectorised, stalling loops, with
+// 1.6x the text of a model plugin. GCC: `GCC unroll`; Clang, nvcc's device pass and NVRTC:
+// `unroll`; nvcc's host pass and other compilers: nothing.
+#if defined(__CUDACC_RTC__) || defined(__CUDA_ARCH__)
+#define SENS_UNROLL _Pragma("unroll")
+#elif defined(__CUDACC__)
+#define SENS_UNROLL
+#elif defined(__clang__)
+#define SENS_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__)
+#define SENS_UNROLL _Pragma("GCC unroll 64")
+#else
+#define SENS_UNROLL
+#endif
+
 // SENS_HOST_CLONES: function multiversioning (GCC / Clang `target_clones`) on the few host
 // functions where an STM or STT propagation spends its time: the stage loops over the flat double
 // arrays of the derivative scalars (rk87_core.hpp, *_flat) and a model's rhs in a derivative

@@ -49,7 +49,7 @@ struct Dual {
   // implicit conversion in expressions is refused.
   SENS_HD constexpr Dual& operator=(double value) {
     v = value;
-    for (int j = 0; j < N; ++j) d[j] = 0.0;
+    SENS_UNROLL for (int j = 0; j < N; ++j) d[j] = 0.0;
     return *this;
   }
   SENS_HD constexpr Dual(const Dual&) = default;
@@ -64,12 +64,12 @@ struct Dual {
 
   SENS_HD constexpr Dual& operator+=(const Dual& b) {
     v += b.v;
-    for (int j = 0; j < N; ++j) d[j] += b.d[j];
+    SENS_UNROLL for (int j = 0; j < N; ++j) d[j] += b.d[j];
     return *this;
   }
   SENS_HD constexpr Dual& operator-=(const Dual& b) {
     v -= b.v;
-    for (int j = 0; j < N; ++j) d[j] -= b.d[j];
+    SENS_UNROLL for (int j = 0; j < N; ++j) d[j] -= b.d[j];
     return *this;
   }
   SENS_HD constexpr Dual& operator*=(const Dual& b) { return *this = *this * b; }
@@ -114,7 +114,7 @@ template <int N>
 SENS_HD constexpr Dual<N> Dual<N>::chain(const detail::Taylor2& t) const {
   Dual r;
   r.v = t.f;
-  for (int j = 0; j < N; ++j) r.d[j] = t.d1 * d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = t.d1 * d[j];
   return r;
 }
 
@@ -123,14 +123,13 @@ template <int N>
 SENS_HD constexpr Dual<N> Dual<N>::chain(const Dual& a, const Dual& b, const detail::Partials2& p) {
   Dual r;
   r.v = p.f;
-  for (int j = 0; j < N; ++j) r.d[j] = p.fa * a.d[j] + p.fb * b.d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = p.fa * a.d[j] + p.fb * b.d[j];
   return r;
 }
 
 template <int N>
 SENS_HD constexpr bool Dual<N>::is_constant() const {
-  for (int j = 0; j < N; ++j)
-    if (d[j] != 0.0) return false;
+  SENS_UNROLL for (int j = 0; j < N; ++j) if (d[j] != 0.0) return false;
   return true;
 }
 
@@ -147,7 +146,7 @@ template <int N>
 SENS_HD constexpr Dual<N> operator-(const Dual<N>& a) {
   Dual<N> r;
   r.v = -a.v;
-  for (int j = 0; j < N; ++j) r.d[j] = -a.d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = -a.d[j];
   return r;
 }
 
@@ -156,7 +155,7 @@ template <int N>
 SENS_HD constexpr Dual<N> operator+(const Dual<N>& a, const Dual<N>& b) {
   Dual<N> r;
   r.v = a.v + b.v;
-  for (int j = 0; j < N; ++j) r.d[j] = a.d[j] + b.d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = a.d[j] + b.d[j];
   return r;
 }
 
@@ -181,7 +180,7 @@ template <int N>
 SENS_HD constexpr Dual<N> operator-(const Dual<N>& a, const Dual<N>& b) {
   Dual<N> r;
   r.v = a.v - b.v;
-  for (int j = 0; j < N; ++j) r.d[j] = a.d[j] - b.d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = a.d[j] - b.d[j];
   return r;
 }
 
@@ -198,7 +197,7 @@ template <int N>
 SENS_HD constexpr Dual<N> operator-(double s, const Dual<N>& b) {
   Dual<N> r;
   r.v = s - b.v;
-  for (int j = 0; j < N; ++j) r.d[j] = -b.d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = -b.d[j];
   return r;
 }
 
@@ -207,7 +206,7 @@ template <int N>
 SENS_HD constexpr Dual<N> operator*(const Dual<N>& a, const Dual<N>& b) {
   Dual<N> r;
   r.v = a.v * b.v;
-  for (int j = 0; j < N; ++j) r.d[j] = a.v * b.d[j] + a.d[j] * b.v;
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = a.v * b.d[j] + a.d[j] * b.v;
   return r;
 }
 
@@ -216,7 +215,7 @@ template <int N>
 SENS_HD constexpr Dual<N> operator*(const Dual<N>& a, double s) {
   Dual<N> r;
   r.v = a.v * s;
-  for (int j = 0; j < N; ++j) r.d[j] = a.d[j] * s;
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = a.d[j] * s;
   return r;
 }
 
@@ -225,7 +224,7 @@ template <int N>
 SENS_HD constexpr Dual<N> operator*(double s, const Dual<N>& b) {
   Dual<N> r;
   r.v = s * b.v;
-  for (int j = 0; j < N; ++j) r.d[j] = s * b.d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = s * b.d[j];
   return r;
 }
 
@@ -235,7 +234,7 @@ SENS_HD constexpr Dual<N> operator/(const Dual<N>& a, const Dual<N>& b) {
   Dual<N> r;
   r.v = a.v / b.v;
   const double inv = 1.0 / b.v;
-  for (int j = 0; j < N; ++j) r.d[j] = (a.d[j] - r.v * b.d[j]) * inv;
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = (a.d[j] - r.v * b.d[j]) * inv;
   return r;
 }
 
@@ -245,7 +244,7 @@ SENS_HD constexpr Dual<N> operator/(const Dual<N>& a, double s) {
   Dual<N> r;
   r.v = a.v / s;
   const double inv = 1.0 / s;
-  for (int j = 0; j < N; ++j) r.d[j] = a.d[j] * inv;
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = a.d[j] * inv;
   return r;
 }
 
@@ -255,7 +254,7 @@ SENS_HD constexpr Dual<N> operator/(double s, const Dual<N>& b) {
   Dual<N> r;
   r.v = s / b.v;
   const double c = -r.v / b.v;
-  for (int j = 0; j < N; ++j) r.d[j] = c * b.d[j];
+  SENS_UNROLL for (int j = 0; j < N; ++j) r.d[j] = c * b.d[j];
   return r;
 }
 
@@ -265,7 +264,7 @@ SENS_HD constexpr Dual<N> operator/(double s, const Dual<N>& b) {
 template <int N>
 SENS_HD inline bool isfinite(const Dual<N>& x) {
   bool ok = detail::is_finite(x.v);
-  for (int j = 0; j < N; ++j) ok = ok && detail::is_finite(x.d[j]);
+  SENS_UNROLL for (int j = 0; j < N; ++j) ok = ok && detail::is_finite(x.d[j]);
   return ok;
 }
 
