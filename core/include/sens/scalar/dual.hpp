@@ -22,6 +22,8 @@
 // computation; derivative arithmetic may be arranged freely. (Bit identity also needs the compiler to contract both
 // programs into FMAs the same way: build without FMA contraction, e.g. -ffp-contract=off, when the target has FMA.)
 //
+// The component loops are unrolled at compile time (SENS_UNROLL; config.hpp says why).
+//
 // Host, nvcc device code and NVRTC all compile this header: no standard header under NVRTC, every
 // function SENS_HD, no heap, no exceptions, no virtuals.
 #pragma once
@@ -129,7 +131,9 @@ SENS_HD constexpr Dual<N> Dual<N>::chain(const Dual& a, const Dual& b, const det
 
 template <int N>
 SENS_HD constexpr bool Dual<N>::is_constant() const {
-  SENS_UNROLL for (int j = 0; j < N; ++j) if (d[j] != 0.0) return false;
+  SENS_UNROLL for (int j = 0; j < N; ++j) {
+    if (d[j] != 0.0) return false;
+  }
   return true;
 }
 
