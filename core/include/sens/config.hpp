@@ -31,11 +31,11 @@
 // aggregates runs, a result such as dxdt[3] = k * x[0] goes straight into its destination;
 // rolled, it was assembled in a stack temporary by stores of mixed widths and copied out with wide
 // loads, each waiting on a failed store forward (most of the samples of a Dual<6> rhs). Measured
-// (docs/integrator.md): dual and variational STM runs 0.69-0.71x the time. The operations and
-// their order do not change. Not used in hyper_dual.hpp: unrolled, HyperDual<6>'s packed Hessian
-// loops become scalar code that runs at the same speed as the vectorised, stalling loops, with
-// 1.6x the text of a model plugin. GCC: `GCC unroll`; Clang, nvcc's device pass and NVRTC:
-// `unroll`; nvcc's host pass and other compilers: nothing.
+// (docs/integrator.md): dual and variational STM runs 0.69-0.72x the time. The operations and
+// their order do not change. In hyper_dual.hpp only on the loops over rows and over the gradient:
+// each row of the packed Hessian is then a loop of constant length that is vectorised without
+// run-time trip counts (unrolled too, the rows are scalar code). GCC: `GCC unroll`; Clang, nvcc's
+// device pass and NVRTC: `unroll`; nvcc's host pass and other compilers: nothing.
 #if defined(__CUDACC_RTC__) || defined(__CUDA_ARCH__)
 #define SENS_UNROLL _Pragma("unroll")
 #elif defined(__CUDACC__)

@@ -16,6 +16,12 @@
 // so that row j starts right after the n - (j - 1) entries of row j - 1: for n = 3 the order is
 // (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
 //
+// Loops. The loops over the rows j and over the gradient are unrolled (SENS_UNROLL); the loop
+// along a row (k = j .. N-1) is not. Each row is then a loop of the constant length N - j, which
+// the compiler vectorises without run-time trip counts (rolled, 30 % of the instructions of a
+// HyperDual<6> rhs were that integer bookkeeping); unrolled as well, the rows become scalar code.
+// Either way the operations and their order are the same, so are the bits.
+//
 // Rules. For one argument, with h the (non-real) part of the argument,
 //   f(a + h) ~= f(a) + f'(a) h + f''(a) h^2/2,
 // which on the components reads (the member chain(t) below)
@@ -135,6 +141,7 @@ template <int N>
 SENS_HD constexpr HyperDual<N> HyperDual<N>::chain(const detail::Taylor2& t) const {
   HyperDual r;
   r.v = t.f;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = t.d1 * g[j];
   int row = 0;  // sym_index(j, j, N)
   for (int j = 0; j < N; ++j) {
@@ -152,8 +159,10 @@ template <int N>
 SENS_HD constexpr HyperDual<N> HyperDual<N>::chain(const HyperDual& a, const HyperDual& b, const detail::Partials2& p) {
   HyperDual r;
   r.v = p.f;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = p.fa * a.g[j] + p.fb * b.g[j];
   int row = 0;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) {
     const double ca = p.faa * a.g[j] + p.fab * b.g[j];
     const double cb = p.fab * a.g[j] + p.fbb * b.g[j];
@@ -186,6 +195,7 @@ template <int N>
 SENS_HD constexpr HyperDual<N> operator-(const HyperDual<N>& a) {
   HyperDual<N> r;
   r.v = -a.v;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = -a.g[j];
   for (int i = 0; i < HyperDual<N>::hess_size; ++i) r.h[i] = -a.h[i];
   return r;
@@ -196,6 +206,7 @@ template <int N>
 SENS_HD constexpr HyperDual<N> operator+(const HyperDual<N>& a, const HyperDual<N>& b) {
   HyperDual<N> r;
   r.v = a.v + b.v;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = a.g[j] + b.g[j];
   for (int i = 0; i < HyperDual<N>::hess_size; ++i) r.h[i] = a.h[i] + b.h[i];
   return r;
@@ -219,6 +230,7 @@ template <int N>
 SENS_HD constexpr HyperDual<N> operator-(const HyperDual<N>& a, const HyperDual<N>& b) {
   HyperDual<N> r;
   r.v = a.v - b.v;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = a.g[j] - b.g[j];
   for (int i = 0; i < HyperDual<N>::hess_size; ++i) r.h[i] = a.h[i] - b.h[i];
   return r;
@@ -244,8 +256,10 @@ template <int N>
 SENS_HD constexpr HyperDual<N> operator*(const HyperDual<N>& a, const HyperDual<N>& b) {
   HyperDual<N> r;
   r.v = a.v * b.v;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = a.v * b.g[j] + a.g[j] * b.v;
   int row = 0;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) {
     for (int k = j; k < N; ++k) {
       const int i = row + k - j;
@@ -260,6 +274,7 @@ template <int N>
 SENS_HD constexpr HyperDual<N> operator*(const HyperDual<N>& a, double s) {
   HyperDual<N> r;
   r.v = a.v * s;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = a.g[j] * s;
   for (int i = 0; i < HyperDual<N>::hess_size; ++i) r.h[i] = a.h[i] * s;
   return r;
@@ -269,6 +284,7 @@ template <int N>
 SENS_HD constexpr HyperDual<N> operator*(double s, const HyperDual<N>& b) {
   HyperDual<N> r;
   r.v = s * b.v;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = s * b.g[j];
   for (int i = 0; i < HyperDual<N>::hess_size; ++i) r.h[i] = s * b.h[i];
   return r;
@@ -282,8 +298,10 @@ SENS_HD constexpr HyperDual<N> operator/(const HyperDual<N>& a, const HyperDual<
   HyperDual<N> q;
   q.v = a.v / b.v;
   const double inv = 1.0 / b.v;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) q.g[j] = (a.g[j] - q.v * b.g[j]) * inv;
   int row = 0;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) {
     for (int k = j; k < N; ++k) {
       const int i = row + k - j;
@@ -299,6 +317,7 @@ SENS_HD constexpr HyperDual<N> operator/(const HyperDual<N>& a, double s) {
   HyperDual<N> r;
   r.v = a.v / s;
   const double inv = 1.0 / s;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) r.g[j] = a.g[j] * inv;
   for (int i = 0; i < HyperDual<N>::hess_size; ++i) r.h[i] = a.h[i] * inv;
   return r;
@@ -311,8 +330,10 @@ SENS_HD constexpr HyperDual<N> operator/(double s, const HyperDual<N>& b) {
   q.v = s / b.v;
   const double inv = 1.0 / b.v;
   const double c = -q.v / b.v;  // the same operations as Dual's s / b, so the gradients agree bit for bit
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) q.g[j] = c * b.g[j];
   int row = 0;
+  SENS_UNROLL
   for (int j = 0; j < N; ++j) {
     for (int k = j; k < N; ++k) {
       const int i = row + k - j;
