@@ -6,7 +6,8 @@
 #   sens_batch_bench        batch throughput vs threads, and the GPU batch beside it (issue 12)
 #   sens_propagation_bench  the propagation benchmark (issues 2 and 3); only when Google Benchmark
 #                           (Debian libbenchmark-dev) is found
-# Both link the backend classes directly (no plugin loading).
+#   sens_rhs_bench          one call of a model's rhs in Dual<6> / HyperDual<6>; the same condition
+# They link the backend classes directly (no plugin loading).
 
 add_executable(sens_accuracy_study accuracy_study.cpp)
 target_link_libraries(sens_accuracy_study PRIVATE
@@ -58,8 +59,11 @@ if(benchmark_FOUND)
     sens_core sens_models sens_flags Boost::headers benchmark::benchmark
     sens_backend_impl_variational sens_backend_impl_dual sens_backend_impl_hyperdual
     sens_backend_impl_finite_difference sens_backend_impl_complex_step)
+  # One call of a model's rhs in Dual<6> / HyperDual<6> (the scalars' loop structure, alone).
+  add_executable(sens_rhs_bench rhs_bench.cpp)
+  target_link_libraries(sens_rhs_bench PRIVATE sens_core sens_models sens_flags benchmark::benchmark)
 else()
-  message(STATUS "sens: Google Benchmark not found (Debian: libbenchmark-dev); sens_propagation_bench is not built")
+  message(STATUS "sens: Google Benchmark not found (Debian: libbenchmark-dev); sens_propagation_bench and sens_rhs_bench are not built")
 endif()
 
 # Other benchmark suites live in their own folders.
