@@ -16,11 +16,11 @@
 // so that row j starts right after the n - (j - 1) entries of row j - 1: for n = 3 the order is
 // (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
 //
-// Loops. The loops over the rows j and over the gradient are unrolled (SENS_UNROLL); the loop
-// along a row (k = j .. N-1) is not. Each row is then a loop of the constant length N - j, which
-// the compiler vectorises without run-time trip counts (rolled, 30 % of the instructions of a
-// HyperDual<6> rhs were that integer bookkeeping); unrolled as well, the rows become scalar code.
-// Either way the operations and their order are the same, so are the bits.
+// Loops. The loops over the rows j (not in the one-argument chain rule, where it gained nothing)
+// and over the gradient are unrolled (SENS_UNROLL); the loop along a row (k = j .. N-1) is not.
+// Each row is then a vector loop of the constant length N - j, without run-time trip counts
+// (rolled, 30 % of the instructions of a HyperDual<6> rhs were that integer bookkeeping); unrolled
+// as well, the rows become scalar code. The operations and their order are the same, so the bits.
 //
 // Rules. For one argument, with h the (non-real) part of the argument,
 //   f(a + h) ~= f(a) + f'(a) h + f''(a) h^2/2,
