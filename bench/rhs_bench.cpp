@@ -21,6 +21,8 @@
 #include <sens/scalar/dual.hpp>
 #include <sens/scalar/hyper_dual.hpp>
 
+#include "bench_support.hpp"
+
 namespace {
 
 // The first-derivative part of either scalar (Dual<N>::d, HyperDual<N>::g).
@@ -37,13 +39,16 @@ constexpr bool kHasHessian = false;
 template <int N>
 constexpr bool kHasHessian<sens::HyperDual<N>> = true;
 
-// The seed orbit's initial state (km, km/s) for the two-body models; a state near L1 for cr3bp.
+// The seed orbit's initial state (bench_support.hpp; km, km/s) for the two-body models; for cr3bp
+// (normalised units) a state between the Earth and L1, off the plane.
 template <class M>
 std::array<double, 6> initial_state() {
-  if constexpr (M::layout == sens::StateLayout::cartesian_mu)
-    return {5708.2, 2140.4, 1989.1, -2.79, 6.54, 3.33};
-  else
+  if constexpr (M::layout == sens::StateLayout::cartesian_mu) {
+    const auto x = sens_bench::seed_state();
+    return {x[0], x[1], x[2], x[3], x[4], x[5]};
+  } else {
     return {0.83, 0.01, 0.02, 0.001, 0.12, 0.003};
+  }
 }
 
 template <class M, class S>
