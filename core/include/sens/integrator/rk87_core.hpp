@@ -278,19 +278,55 @@ SENS_HD inline bool observe(O& obs, double t, double h, const S* x, const S* x_n
   return true;
 }
 
-// err^(-1/8) as three square roots (cheaper than pow, same value to rounding).
-SENS_HD inline double inverse_eighth_root(double err) { return 1.0 / sqrt(sqrt(sqrt(err))); }
+// x^(1/K) for finite x > 0 and an integer K >= 2, from + - * / alone: the same bits on every
+// IEEE double machine without FMA contraction, host and device alike (the libm pow and cbrt of
+// glibc and of CUDA round differently, which made the GPU batch take other steps than the CPU).
+// Accurate to a few ulps, which is all that step-size control needs. x is scaled by exact powers
+// of 2^K into [1, 2^K); Newton's iteration y <- ((K - 1) y + m / y^(K-1)) / K then starts from the
+// chord 1 + (m - 1) / (2^K - 1), which lies below the root, so the first step lands above it and
+// the iterates decrease monotonically until they stop moving.
+template <int K>
+SENS_HD inline double kth_root(double x) {
+  static_assert(K >= 2 && K <= 16, "kth_root: K in [2, 16]");
+  constexpr double big = static_cast<double>(1ULL << K);  // 2^K
+  double big16 = 1.0;                                      // 2^(16 K)
+  for (int i = 0; i < 16; ++i) big16 *= big;
+  double m = x, scale = 1.0;  // x = m * scale^K
+  while (m >= big16) {
+    m /= big16;
+    scale *= 65536.0;
+  }
+  while (m < 1.0 / big16) {
+    m *= big16;
+    scale /= 65536.0;
+  }
+  while (m >= big) {
+    m /= big;
+    scale *= 2.0;
+  }
+  while (m < 1.0) {
+    m *= big;
+    scale /= 2.0;
+  }
+  double y = 1.0 + (m - 1.0) / (big - 1.0);
+  for (int it = 0; it < 64; ++it) {
+    double p = y;  // y^(K-1)
+    for (int i = 2; i < K; ++i) p *= y;
+    const double next = (static_cast<double>(K - 1) * y + m / p) / static_cast<double>(K);
+    if (it > 0 && !(next < y)) break;  // from the first iterate on the sequence decreases
+    y = next;
+  }
+  return y * scale;
+}
 
-// The controller's err^(-1/(q+1)) for the embedded order q of tableau T: the three square roots
-// for q = 7 (RK8(7)13M), two cube roots for q = 8 (Verner 9(8)), pow otherwise.
+// The controller's err^(-1/(q+1)) for the embedded order q of tableau T: three square roots for
+// q = 7 (RK8(7)13M), kth_root otherwise (Verner 9(8): the ninth root).
 template <class T>
 SENS_HD inline double inverse_error_root(double err) {
   if constexpr (T::embedded_order == 7) {
-    return inverse_eighth_root(err);
-  } else if constexpr (T::embedded_order == 8) {
-    return 1.0 / cbrt(cbrt(err));
+    return 1.0 / sqrt(sqrt(sqrt(err)));
   } else {
-    return pow(err, -1.0 / (T::embedded_order + 1));
+    return 1.0 / kth_root<T::embedded_order + 1>(err);
   }
 }
 
@@ -401,7 +437,7 @@ SENS_HD inline double starting_step(Rhs& f, int n, int n_err, double t0, double 
   d2 = sqrt(d2 / n_err) / h0;
   if (!::sens::detail::is_finite(d2)) return h0;  // the probe left the domain of f: start small
   const double dmax = detail::max_of(d1, d2);
-  const double h1 = dmax <= 1e-15 ? detail::max_of(1e-6, 1e-3 * h0) : pow(0.01 / dmax, 1.0 / (T::order + 1));
+  const double h1 = dmax <= 1e-15 ? detail::max_of(1e-6, 1e-3 * h0) : detail::kth_root<T::order + 1>(0.01 / dmax);
   return detail::min_of(detail::min_of(100.0 * h0, h1), h_cap);
 }
 
