@@ -11,7 +11,7 @@
 
 add_executable(sens_accuracy_study accuracy_study.cpp)
 target_link_libraries(sens_accuracy_study PRIVATE
-  sens_core sens_models sens_flags
+  sens_core sens_models sens_in_tree sens_flags
   sens_backend_impl_dual sens_backend_impl_hyperdual sens_backend_impl_variational
   sens_backend_impl_finite_difference sens_backend_impl_complex_step)
 
@@ -31,7 +31,8 @@ endif()
 
 # The per-step work of `parallel` in state steps (stepwise maps, compose_map vs compose_map_fixed).
 add_executable(sens_stepwise_bench stepwise_bench.cpp)
-target_link_libraries(sens_stepwise_bench PRIVATE sens_core sens_models sens_stepwise sens_flags sens_backend_impl_variational)
+target_link_libraries(sens_stepwise_bench PRIVATE sens_core sens_models sens_in_tree sens_stepwise sens_flags
+                      sens_backend_impl_variational)
 
 # Batch throughput vs threads (issue 12), and the `cuda` batch beside it when the plugin loads and a
 # GPU is present; loads the backends as plugins.
@@ -44,7 +45,7 @@ add_dependencies(sens_batch_bench ${sens_bench_plugins})
 # (issue 14, item 5; bench/run_work_precision.sh makes the CSV and the plot).
 add_executable(sens_work_precision work_precision.cpp)
 target_link_libraries(sens_work_precision PRIVATE
-  sens_core sens_models sens_flags Boost::headers sens_backend_impl_variational sens_backend_impl_dual)
+  sens_core sens_models sens_in_tree sens_flags Boost::headers sens_backend_impl_variational sens_backend_impl_dual)
 target_include_directories(sens_work_precision PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # The C++ batch that bench/python_batch_bench.py measures the Python package against.
@@ -56,7 +57,7 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(sens_propagation_bench propagation_bench.cpp)
   target_link_libraries(sens_propagation_bench PRIVATE
-    sens_core sens_models sens_flags Boost::headers benchmark::benchmark
+    sens_core sens_models sens_in_tree sens_flags Boost::headers benchmark::benchmark
     sens_backend_impl_variational sens_backend_impl_dual sens_backend_impl_hyperdual
     sens_backend_impl_finite_difference sens_backend_impl_complex_step)
   # One call of a model's rhs in Dual<6> / HyperDual<6> (the scalars' loop structure, alone).

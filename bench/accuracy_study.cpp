@@ -42,6 +42,7 @@
 #include <sens/error.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -130,7 +131,7 @@ constexpr auto rel_diff = [](const std::vector<double>& a, const std::vector<dou
 };
 
 struct Trajectory : sens_bench::CpuBackends {
-  sens::ModelDynamics<sens::models::TwoBody> dynamics;
+  const sens::Dynamics& dynamics = sens_in_tree::model("two_body");
   sens::Problem problem;
 
   Trajectory() {

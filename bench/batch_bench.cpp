@@ -20,6 +20,7 @@
 #include <fstream>
 #include <numbers>
 #include <sens/batch.hpp>
+#include <sens/compare.hpp>
 #include <sens/error.hpp>
 #include <sens/plugin/registry.hpp>
 #include <string>
@@ -88,26 +89,16 @@ Timing best_of(int repeat, const sens::Dynamics& d, const sens::SensitivityBacke
   return best;
 }
 
-// max over rows and arrays (xf, stm, stt) of |gpu - cpu|_max / |cpu|_max.
+// max over rows and arrays (xf, stm, stt) of |gpu - cpu|_max / |cpu|_max (sens validate's metric;
+// NaN when a difference is NaN, +inf for a failed row or different sizes).
 double max_relative_difference(const std::vector<sens::Result>& gpu, const std::vector<sens::Result>& cpu) {
   double worst = 0.0;
-  auto compare = [&](const std::vector<double>& g, const std::vector<double>& c) {
-    if (g.size() != c.size()) {
-      worst = INFINITY;
-      return;
-    }
-    double diff = 0.0, scale = 0.0;
-    for (std::size_t k = 0; k < c.size(); ++k) {
-      diff = std::max(diff, std::abs(g[k] - c[k]));
-      scale = std::max(scale, std::abs(c[k]));
-    }
-    if (scale > 0.0) worst = std::max(worst, diff / scale);
-  };
   for (std::size_t i = 0; i < cpu.size(); ++i) {
     if (!gpu[i].ok() || !cpu[i].ok()) return INFINITY;
-    compare(gpu[i].xf, cpu[i].xf);
-    compare(gpu[i].stm, cpu[i].stm);
-    compare(gpu[i].stt, cpu[i].stt);
+    for (const auto q : {&sens::Result::xf, &sens::Result::stm, &sens::Result::stt}) {
+      const double d = sens::max_relative_difference(gpu[i].*q, cpu[i].*q);
+      if (!(d <= worst)) worst = d;  // keeps a NaN
+    }
   }
   return worst;
 }

@@ -25,7 +25,7 @@
 #include <sens/backends/stepwise.hpp>
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/elements.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/models/two_body.hpp>
 #include <string>
 #include <vector>
@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
 
   std::vector<double> ts, hs, xs, xf(x0.begin(), x0.end());
   TwoBodyRhs f;
-  sens::Rk87Workspace<double> ws(6);
+  sens::IntegratorWorkspace<double> ws(6);
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-14;
   opt.compensated = !plain;
@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
     hs.push_back(h);
     xs.insert(xs.end(), x, x + 6);
   };
-  const auto st = sens::rk87_integrate(f, 6, 6, 0.0, revs * period, xf.data(), opt, ws, obs);
+  const auto st = sens::integrate_adaptive(f, 6, 6, 0.0, revs * period, xf.data(), opt, ws, obs);
   if (st.status != sens::IntegrationStatus::success) {
     std::fprintf(stderr, "sens_fold_accuracy: the state integration failed\n");
     return 1;
@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
         x[i].v = xs[6 * j + i];
         for (int c = 0; c < 6; ++c) x[i].d[c] = phi[i * 6 + c];
       }
-      sens::rk87::step_increment(f, 6, ts[j], hs[j], static_cast<const sens::Dual<6>*>(x), dx, k, y);
+      sens::erk::step_increment(f, 6, ts[j], hs[j], static_cast<const sens::Dual<6>*>(x), dx, k, y);
       for (int e = 0; e < 36; ++e) {
         if (kahan) {
           kahan_add(phi[e], comp[e], dx[e / 6].d[e % 6]);

@@ -22,7 +22,7 @@
 //                      steps than its state run; the `steps` counter shows it.
 //
 // The engine is called through sens::propagate with the backend classes and
-// sens::ModelDynamics<sens::models::TwoBody> directly (no plugin loading anywhere).
+// the in-tree two_body model (sens_in_tree: its plugin, loaded from the build tree).
 //
 // Extra flags (besides Google Benchmark's own --benchmark_*):
 //   --sens_csv=PATH             write the long-format table (one line per benchmark) as CSV
@@ -70,10 +70,12 @@
 #include <sens/backends/finite_difference.hpp>
 #include <sens/backends/hyperdual.hpp>
 #include <sens/backends/variational.hpp>
+#include <sens/compare.hpp>
 #include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens_in_tree/in_tree.hpp>
 
 namespace {
 
@@ -255,7 +257,7 @@ OdeintRun integrate(const std::vector<double>& x0, double tf) {
 // Benchmarks.
 // ---------------------------------------------------------------------------------------------
 struct Fixture : sens_bench::CpuBackends {
-  sens::ModelDynamics<sens::models::TwoBody> dynamics;
+  const sens::Dynamics& dynamics = sens_in_tree::model("two_body");
   std::vector<double> x0 = seed_state();
 };
 
@@ -288,7 +290,7 @@ void bench_sens(benchmark::State& st, const sens::SensitivityBackend* backend, d
   st.counters["rhs_evals"] = static_cast<double>(r.rhs_evaluations);
 }
 
-// The state through the generic driver: rk87_integrate over the virtual Dynamics::rhs, one
+// The state through the generic driver: integrate_adaptive over the virtual Dynamics::rhs, one
 // indirect call per stage, the path of every state-only run before the model's compiled
 // integration (Dynamics::integrate_compiled); the same bits, kept to measure what that buys.
 void bench_generic_state(benchmark::State& st, double days) {
@@ -300,12 +302,12 @@ void bench_generic_state(benchmark::State& st, double days) {
   const sens::Dynamics* dynamics = &f.dynamics;
   benchmark::DoNotOptimize(dynamics);  // opaque: the calls stay virtual, as from a plugin
   const sens::BoundRhs<double> rhs{*dynamics, nullptr, params.data()};
-  sens::Rk87Workspace<double> ws(6);
+  sens::IntegratorWorkspace<double> ws(6);
   std::vector<double> x;
   sens::IntegrationStats stats;
   for (auto _ : st) {
     x = f.x0;
-    stats = sens::rk87_integrate(rhs, 6, 6, 0.0, days * k_day, x.data(), opt, ws);
+    stats = sens::integrate_adaptive(rhs, 6, 6, 0.0, days * k_day, x.data(), opt, ws);
     benchmark::DoNotOptimize(x.data());
     benchmark::ClobberMemory();
   }
@@ -534,14 +536,9 @@ std::string csv(const Tables& tb, const std::string& host) {
   return o.str();
 }
 
-// Max |a - b| / max |b|, the `sens validate` metric.
+// Max |a - b| / max |b|, the `sens validate` metric (NaN when a difference is NaN).
 double rel_diff(const std::vector<double>& a, const std::vector<double>& b) {
-  double num = 0.0, den = 0.0;
-  for (std::size_t i = 0; i < b.size(); ++i) {
-    num = std::max(num, std::abs(a[i] - b[i]));
-    den = std::max(den, std::abs(b[i]));
-  }
-  return den > 0 ? num / den : num;
+  return sens::max_relative_difference(a, b);
 }
 
 // Sanity check of the hand-written baseline against the engine (4.25 days): both integrate the

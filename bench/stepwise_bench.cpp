@@ -15,9 +15,10 @@
 #include <sens/backends/variational.hpp>
 #include <sens/elements.hpp>
 #include <sens/engine.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <string>
 #include <vector>
 
@@ -51,7 +52,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  sens::ModelDynamics<sens::models::TwoBody> model;
+  const sens::Dynamics& model = sens_in_tree::model("two_body");
   constexpr double deg = 3.14159265358979323846 / 180.0;
   const auto x0 = sens::elements_to_cartesian({8300.0, 0.49, 35 * deg, 20 * deg, 9 * deg, 0.0}, 398600.4418);
   sens::Problem p;
@@ -75,8 +76,8 @@ int main(int argc, char** argv) {
     } f{model, mu.data()};
     auto obs = [&](double tj, double hj, const double* xj, const double*) { rec.push(tj, hj, xj); };
     std::vector<double> x(p.x0);
-    sens::Rk87Workspace<double> ws(n);
-    (void)sens::rk87_integrate(f, n, n, p.t0, p.tf, x.data(), p.integrator, ws, obs);
+    sens::IntegratorWorkspace<double> ws(n);
+    (void)sens::integrate_adaptive(f, n, n, p.t0, p.tf, x.data(), p.integrator, ws, obs);
   }
   const long steps = rec.size();
 

@@ -38,6 +38,7 @@
 #include <sens/integrator/methods.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens_in_tree/in_tree.hpp>
 
 #include "bench_support.hpp"
 #include "sens_test/kepler_reference.hpp"
@@ -165,7 +166,7 @@ int main(int argc, char** argv) {
     odeint_state_steps = odeint_run<State6, StateSystem>(x, tf, 1e-14);
   });
 
-  const sens::ModelDynamics<sens::models::TwoBody> dynamics;
+  const sens::Dynamics& dynamics = sens_in_tree::model("two_body");
   const auto variational = sens::backends::variational::create();
   const auto dual = sens::backends::dual::create();
   std::vector<Row> rows;

@@ -119,7 +119,13 @@ function(_sens_plugin_target kind name shim out dest)
     PREFIX ""
     SUFFIX ".so"
     OUTPUT_NAME "sens-${kind}-${name}"
-    LIBRARY_OUTPUT_DIRECTORY "${out}")
+    LIBRARY_OUTPUT_DIRECTORY "${out}"
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+  # The entry symbol is the plugin's only export: the sens templates it instantiates, its own and
+  # those of the static libraries it links, bind inside it and neither interpose nor are interposed
+  # by the host's or another plugin's copies.
+  target_link_options(${target} PRIVATE "LINKER:--exclude-libs,ALL")
   if(dest)
     # Installed, the plugin finds the libsens of its prefix relative to itself (a moved prefix
     # still works); the link path is the fallback for a plugin installed elsewhere than sens.

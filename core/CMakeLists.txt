@@ -5,6 +5,8 @@ add_library(sens_core SHARED
   src/elements.cpp
   src/engine.cpp
   src/error.cpp
+  src/integrate.cpp
+  src/parse.cpp
   src/registry.cpp
   src/uncertainty.cpp
   src/validation.cpp)

@@ -7,7 +7,8 @@ include(GoogleTest)
 function(sens_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE sens_core sens_models sens_flags GTest::gtest GTest::gtest_main ${ARG_LIBRARIES})
+  target_link_libraries(${name} PRIVATE sens_core sens_models sens_in_tree sens_test_support sens_flags GTest::gtest
+                                         GTest::gtest_main ${ARG_LIBRARIES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
     SENS_TEST_PLUGIN_DIR="${SENS_BUILD_PLUGIN_DIR}"
@@ -27,6 +28,11 @@ if(SENS_CLANG_FORMAT AND GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
 else()
   message(STATUS "sens: clang-format or a git checkout missing; the formatting test is not registered")
 endif()
+
+# The compiled helpers (sens_test/forwarding_dynamics.hpp), once for every test.
+add_library(sens_test_support STATIC support/forwarding_dynamics.cpp)
+target_include_directories(sens_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(sens_test_support PUBLIC sens_core PRIVATE sens_flags)
 
 add_subdirectory(support)
 add_subdirectory(core)

@@ -3,14 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cfloat>
 #include <cmath>
-#include <cstdlib>
+#include <limits>
 #include <numbers>
 #include <sens/elements.hpp>
 #include <sens/error.hpp>
 #include <sens/integrator/methods.hpp>
+#include <sens/parse.hpp>
 
 namespace sens::cli {
 
@@ -24,53 +23,14 @@ std::string trim(const std::string& s) {
 
 [[noreturn]] void refuse(const std::string& message) { throw Error(ErrorKind::invalid_input, message); }
 
-// Whether the literal's digits before any exponent include a nonzero one ("0.000", "0e5": no).
-bool has_nonzero_digit(const std::string& text) {
-  const bool hex = text.find("0x") != std::string::npos || text.find("0X") != std::string::npos;
-  for (std::size_t i = hex ? text.find_first_of("xX") + 1 : 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (hex ? (c == 'p' || c == 'P') : (c == 'e' || c == 'E')) break;
-    if ((c >= '1' && c <= '9') || (hex && ((c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F')))) return true;
-  }
-  return false;
-}
-
 // A positive integer (--max-steps).
 long parse_count(const std::string& raw, const std::string& what) {
-  const std::string text = trim(raw);
-  errno = 0;
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || errno == ERANGE || v < 1) {
-    refuse(fmt::format("{} must be a positive integer, but '{}' was given", what, raw));
-  }
-  return v;
+  return ::sens::parse_integer(raw, what, 1, std::numeric_limits<long>::max());
 }
 
 }  // namespace
 
-double parse_real(const std::string& raw, const std::string& what) {
-  const std::string text = trim(raw);
-  if (text.empty()) refuse(fmt::format("{}: expected a number, but an empty value was given", what));
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  const int err = errno;
-  if (*end != '\0') refuse(fmt::format("{}: '{}' is not a number", what, raw));
-  if (std::isfinite(v) && (std::fpclassify(v) == FP_SUBNORMAL || (v == 0.0 && err == ERANGE))) {
-    if (v == 0.0 || has_nonzero_digit(text)) {
-      refuse(fmt::format("{}: '{}' underflows to {}{} (the smallest normal double is {})", what, raw,
-                         v == 0.0 ? "" : "the subnormal ", v, DBL_MIN));
-    }
-  }
-  return v;
-}
-
-double parse_number(const std::string& raw, const std::string& what) {
-  const double v = parse_real(raw, what);
-  if (!std::isfinite(v)) refuse(fmt::format("{}: expected a finite number, but '{}' was given", what, raw));
-  return v;
-}
+double parse_number(const std::string& raw, const std::string& what) { return ::sens::parse_real(raw, what); }
 
 std::vector<double> parse_list(const std::string& text, const std::string& what) {
   std::vector<double> out;
@@ -155,10 +115,8 @@ Problem build_problem(const Dynamics& d, const ProblemArgs& a) {
   for (const auto& [key, value] : parse_key_values(a.params, "--param")) {
     set_parameter(p, d, key, parse_number(value, fmt::format("--param {}", key)));
   }
-  const double tof = parse_real(a.tof, "--tof");
-  const double t0 = parse_real(a.t0, "--t0");
-  if (!std::isfinite(tof)) refuse(fmt::format("--tof: expected a finite time of flight, but {} was given", tof));
-  if (!std::isfinite(t0)) refuse(fmt::format("--t0: expected a finite initial time, but {} was given", t0));
+  const double tof = parse_number(a.tof, "--tof");
+  const double t0 = parse_number(a.t0, "--t0");
   p.order = a.order;
   p.t0 = t0;
   p.tf = t0 + tof;
@@ -173,8 +131,6 @@ Problem build_problem(const Dynamics& d, const ProblemArgs& a) {
   }
   p.integrator.rtol = parse_number(a.rtol, "--rtol");
   p.integrator.atol = parse_number(a.atol, "--atol");
-  if (!(p.integrator.rtol > 0)) refuse(fmt::format("--rtol must be positive, but {} was given", a.rtol));
-  if (!(p.integrator.atol > 0)) refuse(fmt::format("--atol must be positive, but {} was given", a.atol));
   if (const auto m = method_from_string(a.method)) {
     p.integrator.method = *m;
   } else {

@@ -11,13 +11,8 @@
 
 namespace sens::cli {
 
-// A finite double, or an Error naming `what` and the text: empty, not a number, infinite or NaN,
-// out of range, or a nonzero literal that underflows to zero or to a subnormal number (1e-400,
-// 4.9e-324: precision silently lost).
+// A finite double read by the library's one rule (sens/parse.hpp), or an Error naming `what`.
 double parse_number(const std::string& text, const std::string& what);
-// The same without the finiteness check (nan and inf pass), for values checked later with their
-// own words.
-double parse_real(const std::string& text, const std::string& what);
 // "x1,x2,..." -> doubles, each named "<what> component <index>".
 std::vector<double> parse_list(const std::string& text, const std::string& what);
 // "KEY=VALUE" -> (KEY, VALUE); Error naming `what` when there is no '=' or an empty key.

@@ -113,6 +113,7 @@ std::string table(const ValidationReport& r, bool controls) {
   std::string t = fmt::format(
       "model {}  order {}  reference {}  tolerance {:g}{} (exact backends; approximations are shown, not checked)\n",
       r.model, r.order, reference, r.tolerance, bound);
+  if (!r.reference_note.empty()) t += fmt::format("reference {}: {}\n", reference, r.reference_note);
   const std::string du_head = controls ? fmt::format(" {:>12}", "dxf_du") : "";
   t += fmt::format("{:<20} {:>5} {:>10} {:>7} {:>12} {:>12} {:>12}{}  {:<19} {}\n", "backend", "order", "seconds",
                    "steps", "xf", "stm", "stt", du_head, "compared", "status");
@@ -160,11 +161,13 @@ json report_json(const ValidationReport& r) {
       j["beyond_tolerance"] = beyond;
     }
     if (!row.message.empty()) j["message"] = row.message;
+    if (!row.lineage.empty()) j["lineage"] = row.lineage;
     rows.push_back(j);
   }
   return {{"model", r.model},
           {"order", r.order},
           {"reference", r.reference ? json(r.backends[*r.reference].backend) : json(nullptr)},
+          {"reference_note", r.reference_note},
           {"tolerance", r.tolerance},
           {"rounding_bound", r.rounding_bound},
           {"limit", r.limit},

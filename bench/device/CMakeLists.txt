@@ -1,7 +1,6 @@
 # The seed's Tables 4 and 5 on the device host (bench/device/run.sh builds and runs it there).
-sens_embed_text("${PROJECT_SOURCE_DIR}/models/include/sens/models/two_body.hpp" sens_bench_two_body_source _sens_bench_src)
-add_executable(sens_table45 table45.cpp ${_sens_bench_src})
-target_link_libraries(sens_table45 PRIVATE sens_core sens_models sens_flags fmt::fmt
+add_executable(sens_table45 table45.cpp)
+target_link_libraries(sens_table45 PRIVATE sens_core sens_models sens_in_tree sens_flags fmt::fmt
   sens_backend_impl_variational sens_backend_impl_parallel)
 if(SENS_HAVE_CUDA)
   target_link_libraries(sens_table45 PRIVATE sens_backend_impl_cuda)

@@ -17,14 +17,14 @@
 #include <sens/backends/cuda.hpp>
 #include <sens/backends/parallel.hpp>
 #include <sens/backends/variational.hpp>
+#include <sens/compare.hpp>
 #include <sens/elements.hpp>
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <string>
 #include <vector>
-
-extern const char sens_bench_two_body_source[];
 
 namespace {
 
@@ -51,14 +51,9 @@ Timed time_it(const sens::Dynamics& d, const sens::SensitivityBackend& b, sens::
   return t;
 }
 
+// Max |a - b| / max |b| (sens validate's metric; NaN when a difference is NaN).
 double rel_diff(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size() || a.empty()) return NAN;
-  double num = 0, den = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    num = std::max(num, std::fabs(a[i] - b[i]));
-    den = std::max(den, std::fabs(b[i]));
-  }
-  return num / den;
+  return sens::max_relative_difference(a, b);
 }
 
 double field(const std::string& diag, const std::string& key) {
@@ -94,7 +89,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  sens::ModelDynamics<sens::models::TwoBody> model(sens_bench_two_body_source, "sens::models::TwoBody");
+  const sens::Dynamics& model = sens_in_tree::model("two_body");
   constexpr double deg = 3.14159265358979323846 / 180.0;
   const auto x0 = sens::elements_to_cartesian({8300.0, 0.49, 35 * deg, 20 * deg, 9 * deg, 0.0}, 398600.4418);
   const auto var_owner = sens::backends::variational::create();

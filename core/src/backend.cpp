@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <sens/backend.hpp>
 #include <sens/error.hpp>
+#include <sens/parse.hpp>
 
 SENS_BEGIN_NAMESPACE
 
@@ -48,27 +49,15 @@ const std::string& OptionValues::str(const std::string& key) const {
 }
 
 long OptionValues::integer(const std::string& key, long min, long max) const {
-  const std::string& s = str(key);
-  errno = 0;
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || errno == ERANGE || v < min || v > max) {
-    throw Error(ErrorKind::invalid_input,
-                fmt::format("backend '{}': option {} must be an integer in the [{}, {}] range, but '{}' was given",
-                            m_backend, key, min, max, s));
-  }
-  return v;
+  return parse_integer(str(key), fmt::format("backend '{}': option {}", m_backend, key), min, max);
 }
 
 double OptionValues::real(const std::string& key, double min, double max) const {
-  const std::string& s = str(key);
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || !std::isfinite(v) || v < min || v > max) {
+  const std::string what = fmt::format("backend '{}': option {}", m_backend, key);
+  const double v = parse_real(str(key), what);
+  if (v < min || v > max)
     throw Error(ErrorKind::invalid_input,
-                fmt::format("backend '{}': option {} must be a number in the [{:g}, {:g}] range, but '{}' was given",
-                            m_backend, key, min, max, s));
-  }
+                fmt::format("{} must be in the [{}, {}] range, but '{}' was given", what, min, max, str(key)));
   return v;
 }
 

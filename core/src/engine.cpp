@@ -157,21 +157,7 @@ void validate(const Dynamics& d, const SensitivityBackend& b, const Problem& p) 
     throw Error(ErrorKind::invalid_input, fmt::format("t0 must be finite, but a value of {} was given", p.t0));
   if (!std::isfinite(p.tf))
     throw Error(ErrorKind::invalid_input, fmt::format("tf must be finite, but a value of {} was given", p.tf));
-  const auto& io = p.integrator;
-  if (!(io.rtol > 0.0) || !std::isfinite(io.rtol)) {
-    throw Error(ErrorKind::invalid_input,
-                fmt::format("rtol must be a positive finite number, but a value of {} was given", io.rtol));
-  }
-  if (!(io.atol > 0.0) || !std::isfinite(io.atol)) {
-    throw Error(ErrorKind::invalid_input,
-                fmt::format("atol must be a positive finite number, but a value of {} was given", io.atol));
-  }
-  if (io.max_steps < 1)
-    throw Error(ErrorKind::invalid_input,
-                fmt::format("max_steps must be at least 1, but a value of {} was given", io.max_steps));
-  if (!(io.min_step >= 0.0))
-    throw Error(ErrorKind::invalid_input,
-                fmt::format("min_step must be >= 0, but a value of {} was given", io.min_step));
+  check_integrator_options(p.integrator);
   if (p.order < 0 || p.order > 2) {
     throw Error(ErrorKind::invalid_input, fmt::format("order must be 0, 1 or 2, but a value of {} was given", p.order));
   }
@@ -371,29 +357,6 @@ std::vector<Result> propagate_batch(const Dynamics& d, const SensitivityBackend&
     results[i] = failed_result(d, rows[i], never);
   }
   return results;
-}
-
-std::string describe_failure(const IntegrationStats& s, double t0, double tf) {
-  switch (s.status) {
-    case IntegrationStatus::success:
-      return "success";
-    case IntegrationStatus::step_size_underflow:
-      return fmt::format("step-size underflow at t = {:.17g} (step {:.3g}) while integrating from {:.17g} to {:.17g}",
-                         s.t_end, s.last_step, t0, tf);
-    case IntegrationStatus::too_many_steps:
-      return fmt::format(
-          "too many steps ({} accepted, {} rejected) at t = {:.17g} while integrating from {:.17g} to {:.17g}", s.steps,
-          s.rejected_steps, s.t_end, t0, tf);
-    case IntegrationStatus::non_finite:
-      return fmt::format(
-          "the right-hand side or the sensitivities became non-finite (NaN or infinity) at t = {:.17g} while "
-          "integrating from {:.17g} to {:.17g}",
-          s.t_end, t0, tf);
-    case IntegrationStatus::cancelled:
-      return fmt::format("stopped on request at t = {:.17g} while integrating from {:.17g} to {:.17g}", s.t_end, t0,
-                         tf);
-  }
-  return "unknown integration status";
 }
 
 SENS_END_NAMESPACE

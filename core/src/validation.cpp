@@ -109,6 +109,20 @@ void compare(BackendValidation& row, const Result& r, const Result& ref, bool co
 
 }  // namespace
 
+std::string derivative_lineage(std::string_view backend, const std::map<std::string, std::string>& options) {
+  auto option = [&](const char* key, const char* fallback) {
+    const auto it = options.find(key);
+    return it == options.end() ? std::string(fallback) : it->second;
+  };
+  if (backend == "variational")
+    return option("rhs", "explicit") == "explicit" ? "explicit variational equations" : "forward-mode propagation";
+  if (backend == "dual" || backend == "hyperdual") return "forward-mode propagation";
+  if (backend == "parallel" || backend == "cuda") return "composed per-step maps";
+  if (backend == "finite-difference") return "finite differences";
+  if (backend == "complex-step") return "complex step";
+  return {};
+}
+
 ValidationReport validate_backends(const Dynamics& d,
                                    std::span<const std::shared_ptr<const SensitivityBackend>> backends,
                                    const Problem& problem, const ValidationOptions& options) {
@@ -138,6 +152,7 @@ ValidationReport validate_backends(const Dynamics& d,
     BackendValidation row;
     row.backend = std::string(b.name());
     row.exact = b.exact();
+    row.lineage = derivative_lineage(row.backend, routed[i]);
     problems[i].options = routed[i];
     problems[i].order = best_order(b, problem.order);
     if (problems[i].order < 0) {
@@ -207,6 +222,29 @@ ValidationReport validate_backends(const Dynamics& d,
                row.status == ValidationStatus::approximation ||
                (row.status == ValidationStatus::unavailable && options.skip_unavailable);
     report.pass = report.pass && row.pass;
+  }
+  if (report.reference) {
+    const BackendValidation& ref = report.backends[*report.reference];
+    std::vector<std::string> same;
+    bool others = false;
+    for (std::size_t i = 0; i < report.backends.size(); ++i) {
+      const BackendValidation& row = report.backends[i];
+      if (i == *report.reference || !row.exact || row.order < 0) continue;
+      if (!ref.lineage.empty() && row.lineage == ref.lineage)
+        same.push_back(row.backend);
+      else
+        others = true;
+    }
+    const std::string what = ref.lineage.empty() ? std::string("a backend of its own") : ref.lineage;
+    if (!same.empty())
+      report.reference_note = fmt::format(
+          "{}; {} share(s) its derivative arithmetic, so agreement there is by "
+          "construction",
+          what, fmt::join(same, ", "));
+    else if (others)
+      report.reference_note = fmt::format("{}; no exact backend checked shares its derivative arithmetic", what);
+    else
+      report.reference_note = what;
   }
   return report;
 }

@@ -53,9 +53,9 @@ Discrepancy discrepancy(const OcpProblem& problem, const OcpSolution& sol, doubl
   IntegratorOptions opt;
   opt.rtol = tol;
   opt.atol = tol;
-  Rk87Workspace<double> ws(ns);
+  IntegratorWorkspace<double> ws(ns);
   for (int i = 1; i <= n; ++i) {
-    const IntegrationStats st = rk87_integrate(f, ns, ns, sol.t[i - 1], sol.t[i], x.data(), opt, ws);
+    const IntegrationStats st = integrate_adaptive(f, ns, ns, sol.t[i - 1], sol.t[i], x.data(), opt, ws);
     if (st.status != IntegrationStatus::success) {
       out.ok = false;
       out.message = "the propagation stopped at t = " + std::to_string(st.t_end);

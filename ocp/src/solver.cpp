@@ -23,6 +23,7 @@
 #endif
 
 #include <sens/error.hpp>
+#include <sens/parse.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace ocp {
@@ -228,27 +229,29 @@ void set_option(Ipopt::IpoptApplication& app, const std::string& key, const std:
     throw Error(ErrorKind::invalid_input, "IPOPT has no option '" + key + "' (see IPOPT's options reference)");
   }
   Ipopt::OptionsList& opts = *app.Options();
-  const char* b = value.data();
-  const char* e = value.data() + value.size();
   std::string expected;
   bool valid = false;
   switch (reg->Type()) {
     case Ipopt::OT_Integer: {
-      long iv = 0;
-      const auto r = std::from_chars(b, e, iv);
-      valid = r.ec == std::errc() && r.ptr == e && iv >= std::numeric_limits<Index>::min() &&
-              iv <= std::numeric_limits<Index>::max() && reg->IsValidIntegerSetting(static_cast<Index>(iv));
+      // The library's rule for integers (sens/parse.hpp), then IPOPT's range.
       expected = "an integer " + range_words(*reg, true);
-      if (valid) valid = opts.SetIntegerValue(key, static_cast<Index>(iv));
+      try {
+        const long iv = parse_integer(value, "IPOPT option " + key, std::numeric_limits<Index>::min(),
+                                      std::numeric_limits<Index>::max());
+        valid = reg->IsValidIntegerSetting(static_cast<Index>(iv)) && opts.SetIntegerValue(key, static_cast<Index>(iv));
+      } catch (const Error&) {
+        valid = false;
+      }
       break;
     }
     case Ipopt::OT_Number: {
-      char* end = nullptr;
-      const double dv = std::strtod(value.c_str(), &end);
-      valid =
-          !value.empty() && end == value.c_str() + value.size() && std::isfinite(dv) && reg->IsValidNumberSetting(dv);
       expected = "a number " + range_words(*reg, false);
-      if (valid) valid = opts.SetNumericValue(key, dv);
+      try {
+        const double dv = parse_real(value, "IPOPT option " + key);
+        valid = reg->IsValidNumberSetting(dv) && opts.SetNumericValue(key, dv);
+      } catch (const Error&) {
+        valid = false;
+      }
       break;
     }
     default: {

@@ -365,7 +365,8 @@ def validate(
     for name, bk, error in wanted:
         if bk is None:
             row = dict.fromkeys(("order", "seconds", "steps", "xf", "stm", "stt", "dxf_du"))
-            row.update(backend=name, status="failed", exact=True, compared=[], beyond_tolerance=[], message=error)
+            row.update(backend=name, status="failed", exact=True, compared=[], beyond_tolerance=[], message=error,
+                       lineage="")
             row["pass"] = False
             rows.append(row)
             d["pass"] = False

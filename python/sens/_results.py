@@ -255,8 +255,10 @@ class Validation:
     `rows`: one dict per backend, in the order given, with `backend`, `status` ("reference", "ok",
     "mismatch", "approximation", "unavailable", "failed"), `exact`, `pass`, `order` (None when it
     did not run), `seconds`, `steps`, the max relative differences `xf`, `stm`, `stt`, `dxf_du`
-    from the reference (None where not compared), `compared`, `beyond_tolerance` and `message`.
-    `reference` is the reference backend's name (None when none ran), `passed` whether every row
+    from the reference (None where not compared), `compared`, `beyond_tolerance`, `message` and
+    `lineage` (how its derivatives are computed, "" for a backend sens does not know).
+    `reference` is the reference backend's name (None when none ran), `reference_note` why it is
+    worth comparing with (its lineage and which backends share it), `passed` whether every row
     passes, as the CLI's exit status 0. `report[name]` is the row of that backend."""
 
     def __init__(self, d: dict):
@@ -266,6 +268,7 @@ class Validation:
         self.rows = list(d["backends"])
         self.reference_index = d["reference"]
         self.reference = None if d["reference"] is None else self.rows[d["reference"]]["backend"]
+        self.reference_note = d.get("reference_note", "")
         self.passed = bool(d["pass"])
 
     def __getitem__(self, backend: str) -> dict:
@@ -284,6 +287,8 @@ class Validation:
             return f"{v:12.3e}" if v is not None else f"{'-':>12}"
 
         lines = [f"model {self.model}  order {self.order}  reference {self.reference}  tolerance {self.tolerance:g}"]
+        if self.reference_note:
+            lines.append(f"reference {self.reference}: {self.reference_note}")
         lines.append(f"{'backend':<20} {'order':>5} {'seconds':>10} {'steps':>7} {'xf':>12} {'stm':>12} {'stt':>12}  status")
         for r in self.rows:
             ran = r["order"] is not None

@@ -58,6 +58,7 @@ py::dict validate(const LoadedModel& model, const std::vector<LoadedBackend>& ba
     r["compared"] = quantity_names(row.compared);
     r["beyond_tolerance"] = quantity_names(row.beyond_tolerance);
     r["message"] = row.message;
+    r["lineage"] = row.lineage;
     rows.append(r);
   }
   py::dict out;
@@ -65,6 +66,7 @@ py::dict validate(const LoadedModel& model, const std::vector<LoadedBackend>& ba
   out["order"] = report.order;
   out["tolerance"] = report.tolerance;
   out["reference"] = report.reference ? py::cast(*report.reference) : py::none();
+  out["reference_note"] = report.reference_note;
   out["backends"] = rows;
   out["pass"] = report.pass;
   return out;

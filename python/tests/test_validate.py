@@ -11,6 +11,7 @@ TOF = 0.3 * SEED_PERIOD
 def same_rows(report, cli):
     assert report.model == cli["model"] and report.order == cli["order"]
     assert report.reference == cli["reference"] and report.passed == cli["pass"]
+    assert report.reference_note == cli["reference_note"]
     assert len(report.rows) == len(cli["backends"])
     for row, c in zip(report.rows, cli["backends"]):
         assert row["backend"] == c["backend"]
@@ -20,6 +21,7 @@ def same_rows(report, cli):
             assert row[k] == c.get(k, [] if k == "compared" and row["order"] is None else None), (k, row, c)
         assert row["beyond_tolerance"] == c.get("beyond_tolerance", [])
         assert row["message"] == c.get("message", "")
+        assert row["lineage"] == c.get("lineage", "")
 
 
 def test_all_backends_as_the_cli():
@@ -28,7 +30,8 @@ def test_all_backends_as_the_cli():
                    "--tof", repr(TOF), "--tolerance", "1e-10")
     same_rows(report, cli)
     assert report.passed and report.reference == "variational"
-    assert report["hyperdual"]["stt"] == 0.0
+    # The explicit variational equations against hyperdual's propagation: rounding, not identity.
+    assert 0.0 < report["hyperdual"]["stt"] < 1e-14
     assert "reference" in report.table()
 
 

@@ -7,24 +7,14 @@
 #include <memory>
 #include <numbers>
 #include <ostream>
-#include <sens/backends/complex_step.hpp>
-#include <sens/backends/dual.hpp>
-#include <sens/backends/finite_difference.hpp>
-#include <sens/backends/hyperdual.hpp>
-#include <sens/backends/variational.hpp>
 #include <sens/engine.hpp>
-#include <sens/integrator/rk87.hpp>
-#include <sens/model_adapter.hpp>
-#include <sens/models/cr3bp.hpp>
-#include <sens/models/orbit_raising.hpp>
-#include <sens/models/shuttle_reentry.hpp>
-#include <sens/models/two_body.hpp>
-#include <sens/models/two_body_j2.hpp>
+#include <sens/error.hpp>
+#include <sens/integrator/integrate.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <string>
 #include <vector>
 
 #include "sens_test/compare.hpp"
-#include "sens_test/owned_backend.hpp"
 #include "sens_test/reference_orbit.hpp"
 
 namespace sens_test {
@@ -44,18 +34,8 @@ struct ModelCase {
   double tol;  // rtol = atol
 };
 
-inline const sens::Dynamics& dynamics_of(const std::string& name) {
-  static const sens::ModelDynamics<sens::models::TwoBody> two_body;
-  static const sens::ModelDynamics<sens::models::TwoBodyJ2> two_body_j2;
-  static const sens::ModelDynamics<sens::models::Cr3bp> cr3bp;
-  static const sens::ModelDynamics<sens::models::OrbitRaising> orbit_raising;
-  static const sens::ModelDynamics<sens::models::ShuttleReentry> shuttle_reentry;
-  if (name == "two_body_j2") return two_body_j2;
-  if (name == "cr3bp") return cr3bp;
-  if (name == "orbit_raising") return orbit_raising;
-  if (name == "shuttle_reentry") return shuttle_reentry;
-  return two_body;
-}
+// The in-tree model `name`, compiled once in its plugin (sens_in_tree); an unknown name throws.
+inline const sens::Dynamics& dynamics_of(const std::string& name) { return sens_in_tree::model(name); }
 
 inline ModelCase model_case(const std::string& name) {
   // The reference orbit (sens_test/reference_orbit.hpp), one period.
@@ -69,31 +49,22 @@ inline ModelCase model_case(const std::string& name) {
   if (name == "orbit_raising") return {name, &dynamics_of(name), {1.0, 0.0, 0.0, 1.0}, {0.3}, 3.0, 1e-14};
   // Betts' entry interface (h = 260000 ft, v = 25600 ft/s, gamma = -1 deg, psi = 90 deg), 200 s of
   // flight at alpha = 17 deg, bank = -75 deg.
-  return {
-      name, &dynamics_of(name), {260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg}, {17.0 * deg, -75.0 * deg}, 200.0,
-      1e-13};
+  if (name == "shuttle_reentry")
+    return {name,
+            &dynamics_of(name),
+            {260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg},
+            {17.0 * deg, -75.0 * deg},
+            200.0,
+            1e-13};
+  throw sens::Error(sens::ErrorKind::not_found, "backend_cases.hpp: no problem for model '" + name + "'");
 }
 
-inline const std::vector<std::string>& model_names() {
-  static const std::vector<std::string> names = {"two_body", "two_body_j2", "cr3bp", "orbit_raising",
-                                                 "shuttle_reentry"};
-  return names;
-}
+inline const std::vector<std::string>& model_names() { return sens_in_tree::model_names(); }
 
 // ---- backends -----------------------------------------------------------------------------------
 
-inline const sens::SensitivityBackend& backend_of(const std::string& name) {
-  static const sens_test::OwnedBackend variational{sens::backends::variational::create()};
-  static const sens_test::OwnedBackend dual{sens::backends::dual::create()};
-  static const sens_test::OwnedBackend hyperdual{sens::backends::hyperdual::create()};
-  static const sens_test::OwnedBackend finite_difference{sens::backends::finite_difference::create()};
-  static const sens_test::OwnedBackend complex_step{sens::backends::complex_step::create()};
-  if (name == "dual") return dual;
-  if (name == "hyperdual") return hyperdual;
-  if (name == "finite-difference") return finite_difference;
-  if (name == "complex-step") return complex_step;
-  return variational;
-}
+// The in-tree backend `name` (sens_in_tree); an unknown name throws.
+inline const sens::SensitivityBackend& backend_of(const std::string& name) { return sens_in_tree::backend(name); }
 
 // One backend configuration: the backend, its options, and the highest order it is run at.
 struct BackendCase {
@@ -148,9 +119,10 @@ inline Vec integrate_double(const sens::Dynamics& d, Vec x, const Vec& u, double
   auto f = [&](double t, const double* y, double* dy) { d.rhs(t, y, u.empty() ? nullptr : u.data(), p.data(), dy); };
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = tol;
-  sens::Rk87Workspace<double> ws;
+  sens::IntegratorWorkspace<double> ws;
   ws.resize(d.state_dim());
-  const sens::IntegrationStats st = sens::rk87_integrate(f, d.state_dim(), d.state_dim(), 0.0, tf, x.data(), opt, ws);
+  const sens::IntegrationStats st =
+      sens::integrate_adaptive(f, d.state_dim(), d.state_dim(), 0.0, tf, x.data(), opt, ws);
   if (st.status != sens::IntegrationStatus::success) x.assign(x.size(), std::nan(""));
   return x;
 }

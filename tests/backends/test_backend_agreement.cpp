@@ -33,7 +33,7 @@ struct Tolerance {
 // down, the estimate that agrees best with its neighbours). With the old fixed default
 // eps^(1/(p+1)) max(|z_j|, 1) the one-revolution orbit (secular growth of the derivatives) and the
 // re-entry (the exponential atmosphere over a 1500 ft step) were far off (fd7/two_body: STM 2e-3,
-// STT 6e-2); these bounds are ten times tighter than that for every case (issue 15, item 18). The complex step is exact
+// STT 6e-2); these bounds are ten times tighter than that for every case. The complex step is exact
 // to rounding (measured STM <= 4.3e-15, dxf/du <= 3.6e-16).
 Tolerance tolerance(const std::string& backend, const std::string& model) {
   if (backend == "variational_explicit" || backend == "dual" || backend == "hyperdual_vector" ||

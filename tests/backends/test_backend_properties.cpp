@@ -183,8 +183,8 @@ TEST_P(HyperDualVsDual, StmAgreesAfterManyRevolutions) {
   const double tf = revs * seed_period();
   const sens::Result d = run(mc, "dual", {}, 1, false, tf);
   const sens::Result h = run(mc, "hyperdual", {}, 1, false, tf);
-  const sens::Result v1 = run(mc, "variational", {}, 1, false, tf);
-  const sens::Result v2 = run(mc, "variational", {}, 2, false, tf);
+  const sens::Result v1 = run(mc, "variational", {{"rhs", "directional"}}, 1, false, tf);
+  const sens::Result v2 = run(mc, "variational", {{"rhs", "directional"}}, 2, false, tf);
   const double e = max_rel_diff(h.stm, d.stm);
   // Where the difference comes from: variational order 1 evaluates f at Dual points, order 2 at
   // HyperDual points.

@@ -1,6 +1,6 @@
 // The model's compiled state integration (Dynamics::integrate_compiled, model_adapter.hpp): the
 // integrator instantiated where the model is compiled, with its rhs inlined. It must be the
-// generic driver (rk87_integrate over Dynamics::rhs) to the bit: the same final state, the same
+// generic driver (integrate_adaptive over Dynamics::rhs) to the bit: the same final state, the same
 // accepted steps (t_j, h_j) in the observer, the same stats and outcomes, on every model and
 // method; and the backends' double-state runs must go through it (and fall back to rhs() for a
 // Dynamics without it, with the same result).
@@ -29,19 +29,19 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
-// The generic driver: rk87_integrate over the virtual rhs(), the path every scalar but the
+// The generic driver: integrate_adaptive over the virtual rhs(), the path every scalar but the
 // compiled double takes. stop_after > 0: the observer returns false at that accepted step.
 Trace generic(const sens::Dynamics& d, Vec x, const Vec& u, const Vec& p, double t0, double tf,
               const sens::IntegratorOptions& opt, long stop_after = 0) {
   Trace r;
   sens::BoundRhs<double> f{d, u.empty() ? nullptr : u.data(), p.data()};
-  sens::Rk87Workspace<double> ws(d.state_dim());
+  sens::IntegratorWorkspace<double> ws(d.state_dim());
   auto obs = [&](double tj, double hj, const double*, const double*) {
     r.t.push_back(tj);
     r.h.push_back(hj);
     return stop_after == 0 || static_cast<long>(r.t.size()) < stop_after;
   };
-  r.stats = sens::rk87_integrate(f, d.state_dim(), d.state_dim(), t0, tf, x.data(), opt, ws, obs);
+  r.stats = sens::integrate_adaptive(f, d.state_dim(), d.state_dim(), t0, tf, x.data(), opt, ws, obs);
   r.x = x;
   return r;
 }

@@ -1,4 +1,4 @@
-// Outputs along the way (Problem::times, Result::outputs; issue 11 item 6): the state and its
+// Outputs along the way (Problem::times, Result::outputs): the state and its
 // derivatives at requested times, from the same run and without changing its mesh. Each output is
 // one extra RK8(7)13M step from the accepted point before it, so it equals a separate propagation
 // to that time within the local error of one step; the STMs along the way obey the group property.
@@ -99,7 +99,7 @@ TEST(OutputTimes, EveryBackendThatGivesThemAgrees) {
     Options options;
     double tol;
   };
-  for (const Other& o : {Other{"variational", {}, 0.0}, Other{"variational", {{"rhs", "explicit"}}, 1e-12},
+  for (const Other& o : {Other{"variational", {{"rhs", "directional"}}, 0.0}, Other{"variational", {}, 1e-12},
                          Other{"hyperdual", {{"mode", "pairs"}}, 1e-12}, Other{"finite-difference", {}, 1e-5}}) {
     SCOPED_TRACE(o.backend);
     const sens::Result r = run_problem(mc, o.backend, o.options, p);

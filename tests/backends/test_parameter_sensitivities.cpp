@@ -1,11 +1,12 @@
 // Sensitivities to model parameters (Problem::wrt, Result::dxf_dp) and the second derivatives over
-// the whole input vector z = (x0, u, p_wrt) (Result::d2xf_dz2), issue 11 item 5: against central
+// the whole input vector z = (x0, u, p_wrt) (Result::d2xf_dz2): against central
 // differences of whole propagations (independent of the engine's derivative code), between
 // backends, and d2xf_dz2's x0 block against stt bit for bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
+#include <sens/model_adapter.hpp>
 #include <string>
 #include <vector>
 
@@ -75,9 +76,12 @@ TEST_P(ParameterSensitivity, MatchesACentralDifferenceOfThePropagationAndEveryBa
     int order;
     double tol;
   };
-  const Other others[] = {{"variational", {}, 1, 0.0},    {"variational", {{"rhs", "explicit"}}, 2, 1e-12},
-                          {"hyperdual", {}, 2, 0.0},      {"hyperdual", {{"mode", "pairs"}}, 2, 1e-12},
-                          {"complex-step", {}, 1, 1e-12}, {"finite-difference", {}, 1, 1e-6}};
+  const Other others[] = {{"variational", {{"rhs", "directional"}}, 1, 0.0},
+                          {"variational", {{"rhs", "explicit"}}, 2, 1e-12},
+                          {"hyperdual", {}, 2, 0.0},
+                          {"hyperdual", {{"mode", "pairs"}}, 2, 1e-12},
+                          {"complex-step", {}, 1, 1e-12},
+                          {"finite-difference", {}, 1, 1e-6}};
   for (const Other& o : others) {
     SCOPED_TRACE(std::string(o.backend) + (o.options.empty() ? "" : " " + o.options.begin()->second));
     const sens::Result r = run_problem(mc, o.backend, o.options, wrt_problem(mc, c.param, o.order));
@@ -159,6 +163,7 @@ TEST(ParameterSensitivityErrors, NameTheParameterTheModelAndTheBackend) {
 
 // A model written with `const double* p` (the README's form) has no parameter derivatives.
 struct DoubleParameters {
+  static constexpr bool host_clones = false;  // a test model: no per-CPU copies (config.hpp)
   static constexpr const char* name = "double_parameters";
   static constexpr int state_dim = 1;
   static constexpr sens::ParamSpec params[] = {{"k", 0.5, "1/s", "decay rate"}};
@@ -171,7 +176,7 @@ struct DoubleParameters {
 TEST(ParameterSensitivityErrors, AModelWithDoubleParametersSaysHowToGetThem) {
   const sens::ModelDynamics<DoubleParameters> d;
   EXPECT_FALSE(d.parameter_derivatives());
-  EXPECT_TRUE(sens::ModelDynamics<sens::models::TwoBody>().parameter_derivatives());
+  EXPECT_TRUE(sens_in_tree::model("two_body").parameter_derivatives());
   sens::Problem p;
   p.x0 = {1.0};
   p.tf = 1.0;

@@ -1,4 +1,4 @@
-// Models wider than the scalar family (issue 11, item 4): 12 and 42 states, beyond
+// Models wider than the scalar family: 12 and 42 states, beyond
 // SENS_MAX_WIDTH = 8, propagate with every CPU backend at orders 1 and 2 (the derivative
 // directions go in blocks, diff/seeds.hpp). The models are K independent copies of two_body started
 // from the same state, so the answer is known from the 6-state model: the maps are block-diagonal,
@@ -25,6 +25,7 @@ using namespace sens_test;
 // K independent two-body problems about one body: x = (r1, v1, ..., rK, vK); p holds mu.
 template <int K>
 struct TwoBodyCopies {
+  static constexpr bool host_clones = false;  // a test model: no per-CPU copies (config.hpp)
   static constexpr const char* name = "two_body_copies";
   static constexpr int state_dim = 6 * K;
   static constexpr int param_count = 1;

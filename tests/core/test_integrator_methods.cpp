@@ -8,8 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <sens/error.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/integrator/methods.hpp>
-#include <sens/integrator/rk87.hpp>
 #include <sens/scalar/dual.hpp>
 #include <vector>
 
@@ -21,9 +22,9 @@ namespace {
 using sens::IntegrationStats;
 using sens::IntegrationStatus;
 using sens::IntegratorOptions;
+using sens::IntegratorWorkspace;
 using sens::Method;
 using sens::Rk87Tableau;
-using sens::Rk87Workspace;
 using sens::Verner98Tableau;
 using sens_test::kepler_state;
 using sens_test::max_abs_diff;
@@ -175,12 +176,12 @@ struct Verner98Embedded : Verner98Tableau {
 // N uniform steps on [t0, t0 + len] with tableau T, straight through the core.
 template <class T, class Rhs>
 std::vector<double> solve_uniform(Rhs& f, int n, double t0, double len, int N, std::vector<double> x) {
-  std::vector<double> t(N), h(N), work(static_cast<std::size_t>(sens::rk87::workspace_size<T>(n)));
+  std::vector<double> t(N), h(N), work(static_cast<std::size_t>(sens::erk::workspace_size<T>(n)));
   for (int j = 0; j < N; ++j) {
     t[j] = t0 + len * j / N;
     h[j] = len / N;
   }
-  const IntegrationStats st = sens::rk87::integrate_on_mesh<T>(f, n, t.data(), h.data(), N, x.data(), work.data());
+  const IntegrationStats st = sens::erk::integrate_on_mesh<T>(f, n, t.data(), h.data(), N, x.data(), work.data());
   EXPECT_EQ(st.status, IntegrationStatus::success);
   EXPECT_EQ(st.steps, N);
   EXPECT_EQ(st.rhs_evaluations, static_cast<long>(N) * T::stages);
@@ -267,12 +268,12 @@ TEST(Verner98, EmbeddedEstimateScalesAsH9) {
   IntegratorOptions opt = verner_options();
   opt.rtol = 0.0;
   opt.atol = 1.0;
-  Rk87Workspace<double> ws(6);
+  IntegratorWorkspace<double> ws(6);
   double x0[6], x1[6];
   kepler_state(0.5, 0.0, x0);
   double est[3];
   const double h[3] = {0.16, 0.08, 0.04};
-  for (int i = 0; i < 3; ++i) ASSERT_TRUE(sens::rk87_step(f, 6, 0.0, h[i], x0, x1, 6, opt, &est[i], ws));
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(sens::do_step(f, 6, 0.0, h[i], x0, x1, 6, opt, &est[i], ws));
   std::printf("[estimate] verner98: %.2e %.2e %.2e\n", est[0], est[1], est[2]);
   EXPECT_GT(est[2], 1e-15);
   for (int i = 0; i < 2; ++i) {
@@ -288,9 +289,9 @@ TEST(Verner98, AdaptiveKeplerTenRevolutions) {
     kepler_state(e, 0.0, xr);
     std::copy(xr, xr + 6, xv);
     const double tf = 20.0 * pi;
-    Rk87Workspace<double> ws;
-    const IntegrationStats sr = sens::rk87_integrate(f, 6, 6, 0.0, tf, xr, IntegratorOptions{}, ws);
-    const IntegrationStats sv = sens::rk87_integrate(f, 6, 6, 0.0, tf, xv, verner_options(), ws);
+    IntegratorWorkspace<double> ws;
+    const IntegrationStats sr = sens::integrate_adaptive(f, 6, 6, 0.0, tf, xr, IntegratorOptions{}, ws);
+    const IntegrationStats sv = sens::integrate_adaptive(f, 6, 6, 0.0, tf, xv, verner_options(), ws);
     ASSERT_EQ(sv.status, IntegrationStatus::success) << "e = " << e;
     EXPECT_EQ(sv.t_end, tf);
     // f(t0), the starting step's probe, 15 per attempt, f at each accepted point but the last
@@ -322,12 +323,13 @@ TEST(Verner98, DualRunTakesTheStepsOfTheDoubleRun) {
   std::vector<double> td, tx;
   auto rec_d = [&](double t, double, const double*, const double*) { td.push_back(t); };
   auto rec_x = [&](double t, double, const D6*, const D6*) { tx.push_back(t); };
-  Rk87Workspace<double> wsd;
-  Rk87Workspace<D6> wsx;
+  IntegratorWorkspace<double> wsd;
+  IntegratorWorkspace<D6> wsx;
   const double tf = 4 * pi;
-  ASSERT_EQ(sens::rk87_integrate(f, 6, 6, 0.0, tf, xd, verner_options(), wsd, rec_d).status,
+  ASSERT_EQ(sens::integrate_adaptive(f, 6, 6, 0.0, tf, xd, verner_options(), wsd, rec_d).status,
             IntegrationStatus::success);
-  ASSERT_EQ(sens::rk87_integrate(f, 6, 6, 0.0, tf, x, verner_options(), wsx, rec_x).status, IntegrationStatus::success);
+  ASSERT_EQ(sens::integrate_adaptive(f, 6, 6, 0.0, tf, x, verner_options(), wsx, rec_x).status,
+            IntegrationStatus::success);
   EXPECT_EQ(td, tx);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(x[i].v, xd[i]);
 }
@@ -342,15 +344,16 @@ TEST(Verner98, ReplayOnMeshIsBitForBit) {
     t.push_back(tj);
     h.push_back(hj);
   };
-  Rk87Workspace<double> ws;
-  ASSERT_EQ(sens::rk87_integrate(f, 6, 6, 0.0, 10.0, x, verner_options(), ws, rec).status, IntegrationStatus::success);
-  const IntegrationStats st = sens::rk87_integrate_on_mesh(f, 6, t.data(), h.data(), static_cast<long>(t.size()), y, ws,
-                                                           true, Method::verner98);
+  IntegratorWorkspace<double> ws;
+  ASSERT_EQ(sens::integrate_adaptive(f, 6, 6, 0.0, 10.0, x, verner_options(), ws, rec).status,
+            IntegrationStatus::success);
+  const IntegrationStats st =
+      sens::integrate_on_mesh(f, 6, t.data(), h.data(), static_cast<long>(t.size()), y, ws, true, Method::verner98);
   EXPECT_EQ(st.rhs_evaluations, 16 * static_cast<long>(t.size()));
   for (int i = 0; i < 6; ++i) EXPECT_EQ(x[i], y[i]);
   // On the same mesh, RK8(7)13M gives other bits.
   kepler_state(0.3, 0.0, y);
-  sens::rk87_integrate_on_mesh(f, 6, t.data(), h.data(), static_cast<long>(t.size()), y, ws, true, Method::rk87);
+  sens::integrate_on_mesh(f, 6, t.data(), h.data(), static_cast<long>(t.size()), y, ws, true, Method::rk87);
   EXPECT_NE(max_abs_diff(x, y), 0.0);
 }
 
@@ -364,10 +367,10 @@ TEST(IntegratorMethods, NamesRoundTrip) {
 }
 
 TEST(IntegratorMethods, WorkspaceFitsEveryMethod) {
-  EXPECT_EQ(sens::rk87::workspace_size(4), 18 * 4);
-  EXPECT_EQ(sens::rk87::workspace_size<Verner98Tableau>(4), 21 * 4);
-  EXPECT_EQ(sens::rk87::max_workspace_size(4), 21 * 4);
-  Rk87Workspace<double> ws(3);
+  EXPECT_EQ(sens::erk::workspace_size(4), 18 * 4);
+  EXPECT_EQ(sens::erk::workspace_size<Verner98Tableau>(4), 21 * 4);
+  EXPECT_EQ(sens::erk::max_workspace_size(4), 21 * 4);
+  IntegratorWorkspace<double> ws(3);
   EXPECT_EQ(ws.stage_state(Method::rk87), ws.k(13));
   EXPECT_EQ(ws.stage_state(Method::verner98), ws.k(16));
 }
@@ -378,13 +381,13 @@ TEST(IntegratorMethods, InvalidMethodThrowsWithMessage) {
   kepler_state(0.1, 0.0, x);
   IntegratorOptions bad;
   bad.method = static_cast<Method>(7);
-  Rk87Workspace<double> ws;
+  IntegratorWorkspace<double> ws;
   try {
-    sens::rk87_integrate(f, 6, 6, 0.0, 1.0, x, bad, ws);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(),
-                 "sens::rk87_integrate: method must be one of rk87, verner98, but the value 7 was detected instead");
+    sens::integrate_adaptive(f, 6, 6, 0.0, 1.0, x, bad, ws);
+    FAIL() << "expected sens::Error";
+  } catch (const sens::Error& e) {
+    EXPECT_EQ(e.kind(), sens::ErrorKind::invalid_input);
+    EXPECT_STREQ(e.what(), "method must be one of rk87, verner98, but the value 7 was given");
   }
 }
 

@@ -1,5 +1,5 @@
 # The README's first command builds the target sens_tools, which is the `sens` tool and the plugins
-# and nothing else (no test, no benchmark, no GoogleTest): issue 15, item 20.
+# and nothing else (no test, no benchmark, no GoogleTest).
 # -DSOURCE_DIR=<repository> -DBINARY_DIR=<build tree> -DGENERATOR=<CMAKE_GENERATOR> [-DNINJA=<ninja>]
 file(READ "${SOURCE_DIR}/README.md" readme)
 string(FIND "${readme}" "```sh\n" start)

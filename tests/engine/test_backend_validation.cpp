@@ -53,15 +53,41 @@ TEST(BackendValidation, TheReferenceIsTheFirstBackendOfTheHighestOrder) {
   EXPECT_EQ(du.status, ValidationStatus::ok);
   EXPECT_EQ(du.order, 1);
   EXPECT_EQ(du.compared, q({Quantity::xf, Quantity::stm}));
-  EXPECT_EQ(du.xf, 0.0);
-  EXPECT_EQ(du.stm, 0.0);
+  // The reference is variational's explicit variational equations: not the arithmetic of dual and
+  // hyperdual, so they agree to rounding, not bit for bit; the note says so.
+  EXPECT_EQ(du.xf, 0.0);  // the state: the same double operations on every path
+  ASSERT_TRUE(du.stm.has_value());
+  EXPECT_LT(*du.stm, 1e-14);
   EXPECT_FALSE(du.stt.has_value());
+  EXPECT_EQ(du.lineage, "forward-mode propagation");
+  EXPECT_EQ(r.backends[1].lineage, "explicit variational equations");
+  EXPECT_EQ(r.reference_note,
+            "explicit variational equations; no exact backend checked shares its derivative arithmetic");
   EXPECT_GT(du.steps, 0);
   EXPECT_EQ(r.backends[1].status, ValidationStatus::reference);
   EXPECT_EQ(r.backends[2].compared, q({Quantity::xf, Quantity::stm, Quantity::stt}));
-  EXPECT_EQ(r.backends[2].stt, 0.0);
+  ASSERT_TRUE(r.backends[2].stt.has_value());
+  EXPECT_LT(*r.backends[2].stt, 1e-14);
   EXPECT_TRUE(r.pass);
   for (const auto& row : r.backends) EXPECT_TRUE(row.pass) << row.backend;
+}
+
+// A reference of the same lineage as the backends it checks agrees with them by construction; the
+// note names them, so that "0 difference" is read for what it is.
+TEST(BackendValidation, TheNoteNamesTheBackendsThatShareTheReferencesArithmetic) {
+  const auto d = registry().load_model("two_body");
+  Problem p = leo(2);
+  p.options["variational.rhs"] = "directional";
+  const Backends bs = {variational(), dual(), hyperdual()};
+  const ValidationReport r = validate_backends(*d, bs, p);
+  ASSERT_EQ(r.reference, std::optional<std::size_t>(0));
+  EXPECT_EQ(r.backends[0].lineage, "forward-mode propagation");
+  EXPECT_EQ(r.reference_note,
+            "forward-mode propagation; dual, hyperdual share(s) its derivative arithmetic, so agreement there is by "
+            "construction");
+  EXPECT_EQ(r.backends[1].stm, 0.0);
+  EXPECT_EQ(r.backends[2].stt, 0.0);
+  EXPECT_EQ(sens::derivative_lineage("my-backend", {}), "");
 }
 
 TEST(BackendValidation, AnExactBackendBeyondTheToleranceIsAMismatch) {
@@ -105,7 +131,8 @@ TEST(BackendValidation, DxfDuIsComparedForAControlledModelAndCannotBeMissing) {
   p.options["defective.defect"] = "no_dxf_du";
   const ValidationReport r = validate_backends(*d, bs, p);
   EXPECT_EQ(r.backends[1].compared, q({Quantity::xf, Quantity::stm, Quantity::dxf_du}));
-  EXPECT_EQ(r.backends[1].dxf_du, 0.0);
+  ASSERT_TRUE(r.backends[1].dxf_du.has_value());
+  EXPECT_LT(*r.backends[1].dxf_du, 1e-14);
   EXPECT_EQ(r.backends[2].status, ValidationStatus::failed);
   EXPECT_EQ(r.backends[2].message,
             "backend 'defective' returned 0 values of dxf_du for model 'orbit_raising' at order 1, but 4 were expected "

@@ -1,4 +1,4 @@
-// sens::propagate_batch (batch.hpp, issue 12): a batch gives, row for row and bit for bit, what
+// sens::propagate_batch (batch.hpp): a batch gives, row for row and bit for bit, what
 // single sens::propagate calls with the same backend give; a row that fails numerically carries its
 // status and message while the others succeed; a bad row is refused with its index before any
 // work; the thread count does not change a bit; progress is reported and cancellation leaves rows
@@ -19,6 +19,7 @@
 #include <sens/error.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -30,8 +31,8 @@ namespace {
 
 using namespace sens;
 
-const ModelDynamics<models::TwoBody>& two_body() {
-  static const ModelDynamics<models::TwoBody> d;
+const sens::Dynamics& two_body() {
+  static const sens::Dynamics& d = sens_in_tree::model("two_body");
   return d;
 }
 

@@ -91,7 +91,7 @@ TEST(Cli, ListJson) {
   EXPECT_EQ((*variational)["exact"], true);
   ASSERT_EQ((*variational)["options"].size(), 1u);
   EXPECT_EQ((*variational)["options"][0]["name"], "rhs");
-  EXPECT_EQ((*variational)["options"][0]["default"], "directional");
+  EXPECT_EQ((*variational)["options"][0]["default"], "explicit");
   // The integration methods (--method), the default first.
   ASSERT_EQ(j["methods"].size(), 2u) << j["methods"].dump();
   EXPECT_EQ(j["methods"][0]["name"], "rk87");
@@ -287,16 +287,18 @@ TEST(Cli, ValidatePrintsTheTableAndExitsZeroWhenBackendsAgree) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_EQ(r.err, "");
   const auto lines = lines_of(r.out);
-  ASSERT_EQ(lines.size(), 5u) << r.out;
+  ASSERT_EQ(lines.size(), 6u) << r.out;
   EXPECT_EQ(lines[0].rfind("model two_body  order 2  reference variational  tolerance 1e-12", 0), 0u) << r.out;
+  // Which reference, and why it is one: the explicit variational equations.
+  EXPECT_EQ(lines[1].rfind("reference variational: explicit variational equations", 0), 0u) << lines[1];
   for (const char* col : {"backend", "order", "seconds", "xf", "stm", "stt", "status"})
-    EXPECT_NE(lines[1].find(col), std::string::npos) << col << " in " << lines[1];
-  EXPECT_EQ(lines[2].rfind("variational", 0), 0u) << lines[2];
-  EXPECT_NE(lines[2].find("reference"), std::string::npos) << lines[2];
+    EXPECT_NE(lines[2].find(col), std::string::npos) << col << " in " << lines[2];
   EXPECT_EQ(lines[3].rfind("variational", 0), 0u) << lines[3];
-  EXPECT_NE(lines[3].find("0.000e+00"), std::string::npos) << lines[3];
-  EXPECT_NE(lines[3].find(" ok"), std::string::npos) << lines[3];
-  EXPECT_EQ(lines[4], "all exact backends agree within the tolerance");
+  EXPECT_NE(lines[3].find("reference"), std::string::npos) << lines[3];
+  EXPECT_EQ(lines[4].rfind("variational", 0), 0u) << lines[4];
+  EXPECT_NE(lines[4].find("0.000e+00"), std::string::npos) << lines[4];
+  EXPECT_NE(lines[4].find(" ok"), std::string::npos) << lines[4];
+  EXPECT_EQ(lines[5], "all exact backends agree within the tolerance");
 }
 
 TEST(Cli, ValidateJson) {
@@ -307,8 +309,8 @@ TEST(Cli, ValidateJson) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("all exact backends agree within the tolerance"), std::string::npos) << r.out;
   const json j = parse_json(read_file(dir / "cmp.json"));
-  EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "order", "reference", "tolerance", "rounding_bound", "limit",
-                                               "backends", "pass"}));
+  EXPECT_EQ(keys_of(j), (std::set<std::string>{"model", "order", "reference", "reference_note", "tolerance",
+                                               "rounding_bound", "limit", "backends", "pass"}));
   EXPECT_EQ(j["limit"].get<double>(), 1e-12);  // a short run: the bound is below the tolerance
   EXPECT_EQ(j["pass"], true);
   EXPECT_EQ(j["order"], 1);
@@ -319,8 +321,8 @@ TEST(Cli, ValidateJson) {
   EXPECT_FALSE(j["backends"][1].contains("stt"));
 }
 
-// Issue 3's command: a first-order backend in an order-2 comparison runs at order 1 and is
-// compared on the STM (dual, hyperdual and variational agree bit for bit).
+// A first-order backend in an order-2 comparison runs at order 1 and is compared on the STM (dual
+// and hyperdual agree with the explicit variational equations to rounding).
 TEST(Cli, ValidateRunsEachBackendAtItsHighestOrder) {
   TempDir dir;
   const CliRun r = run_cli({"validate", "--model", "two_body", "--backends", "variational,dual,hyperdual", "--order",
@@ -331,14 +333,15 @@ TEST(Cli, ValidateRunsEachBackendAtItsHighestOrder) {
   ASSERT_EQ(j["backends"].size(), 3u);
   EXPECT_EQ(j["backends"][1]["backend"], "dual");
   EXPECT_EQ(j["backends"][1]["order"], 1);
-  EXPECT_EQ(j["backends"][1]["stm"].get<double>(), 0.0);
+  EXPECT_LT(j["backends"][1]["stm"].get<double>(), 1e-14);
   EXPECT_FALSE(j["backends"][1].contains("stt"));
   EXPECT_EQ(j["backends"][2]["order"], 2);
-  EXPECT_EQ(j["backends"][2]["stm"].get<double>(), 0.0);
-  EXPECT_EQ(j["backends"][2]["stt"].get<double>(), 0.0);
+  EXPECT_LT(j["backends"][2]["stm"].get<double>(), 1e-14);
+  EXPECT_LT(j["backends"][2]["stt"].get<double>(), 1e-14);
+  EXPECT_EQ(j["backends"][1]["lineage"], "forward-mode propagation");
 }
 
-// Issue 14, item 3: after 100 revolutions of the seed orbit `parallel` and `dual` differ by the
+// After 100 revolutions of the seed orbit `parallel` and `dual` differ by the
 // rounding of the same discrete map (several 1e-12); at the default tolerance validate passes
 // because it checks against the run's rounding bound, 16 eps per step, and says so. With
 // --no-rounding-bound the bare 1e-12 fails.
@@ -351,9 +354,9 @@ TEST(Cli, ValidateChecksAgainstTheRoundingBoundOfTheRun) {
                            dir.path());
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   const auto lines = lines_of(r.out);
-  ASSERT_EQ(lines.size(), 5u) << r.out;
+  ASSERT_EQ(lines.size(), 6u) << r.out;
   EXPECT_NE(lines[0].find("tolerance 1e-12, rounding bound "), std::string::npos) << lines[0];
-  EXPECT_EQ(lines[4], "all exact backends agree within the rounding bound");
+  EXPECT_EQ(lines[5], "all exact backends agree within the rounding bound");
   const json j = parse_json(read_file(dir / "cmp.json"));
   const double steps = j["backends"][0]["steps"].get<double>();
   EXPECT_GT(steps, 14000);
@@ -379,10 +382,10 @@ TEST(Cli, ValidateExitsNonZeroOnAMismatch) {
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   EXPECT_EQ(r.err, "");
   const auto lines = lines_of(r.out);
-  ASSERT_EQ(lines.size(), 5u) << r.out;
-  EXPECT_EQ(lines[3].rfind("skewed", 0), 0u) << lines[3];
-  EXPECT_NE(lines[3].find("MISMATCH"), std::string::npos) << lines[3];
-  EXPECT_EQ(lines[4], "some exact backends differ by more than the tolerance");
+  ASSERT_EQ(lines.size(), 6u) << r.out;
+  EXPECT_EQ(lines[4].rfind("skewed", 0), 0u) << lines[4];
+  EXPECT_NE(lines[4].find("MISMATCH"), std::string::npos) << lines[4];
+  EXPECT_EQ(lines[5], "some exact backends differ by more than the tolerance");
   const json j = parse_json(read_file(dir / "cmp.json"));
   EXPECT_EQ(j["pass"], false);
   ASSERT_EQ(j["backends"].size(), 2u);
@@ -444,21 +447,19 @@ std::vector<BadInput> bad_inputs() {
       {"state_too_short",
        propagate_two_body({"--state", "7000,0,0,0,7.5", "--tof", "600", "--json", "out.json"}),
        {"model 'two_body' has a state of 6 components, but 5 were given"}},
-      {"malformed_number", with_state("7000,0,0,0,1.2.3,0"), {"--state component 4: '1.2.3' is not a number"}},
-      {"nan_in_state",
-       with_state("7000,nan,0,0,7.5,0"),
-       {"--state component 1: expected a finite number, but 'nan' was given"}},
-      {"inf_in_state",
-       with_state("7000,0,0,0,7.5,-inf"),
-       {"--state component 5: expected a finite number, but '-inf' was given"}},
-      {"overflowing_number",
-       with_state("1e999,0,0,0,7.5,0"),
-       {"--state component 0: expected a finite number, but '1e999' was given"}},
-      {"zero_rtol", propagate_with({"--rtol", "0"}), {"--rtol must be positive, but 0 was given"}},
-      {"negative_rtol", propagate_with({"--rtol", "-1e-12"}), {"--rtol must be positive, but -1e-12 was given"}},
-      {"negative_atol", propagate_with({"--atol", "-1"}), {"--atol must be positive, but -1 was given"}},
-      {"malformed_atol", propagate_with({"--atol", "abc"}), {"--atol: 'abc' is not a number"}},
-      {"nan_rtol", propagate_with({"--rtol", "nan"}), {"--rtol: expected a finite number, but 'nan' was given"}},
+      {"malformed_number", with_state("7000,0,0,0,1.2.3,0"), {"--state component 4: '1.2.3' is not a decimal number"}},
+      {"nan_in_state", with_state("7000,nan,0,0,7.5,0"), {"--state component 1: 'nan' is not a decimal number"}},
+      {"inf_in_state", with_state("7000,0,0,0,7.5,-inf"), {"--state component 5: '-inf' is not a decimal number"}},
+      {"overflowing_number", with_state("1e999,0,0,0,7.5,0"), {"--state component 0: '1e999' overflows a double"}},
+      {"zero_tolerances", propagate_with({"--rtol", "0", "--atol", "0"}), {"rtol and atol must not both be 0"}},
+      {"negative_rtol",
+       propagate_with({"--rtol", "-1e-12"}),
+       {"rtol must be a finite number >= 0 (the relative tolerance), but a value of -1e-12 was given"}},
+      {"negative_atol",
+       propagate_with({"--atol", "-1"}),
+       {"atol must be a finite number >= 0 (the absolute tolerance), but a value of -1 was given"}},
+      {"malformed_atol", propagate_with({"--atol", "abc"}), {"--atol: 'abc' is not a decimal number"}},
+      {"nan_rtol", propagate_with({"--rtol", "nan"}), {"--rtol: 'nan' is not a decimal number"}},
       {"unsupported_order",
        {"propagate", "--model", "two_body", "--backend", "dual", "--state", leo_state, "--tof", "600", "--order", "2",
         "--json", "out.json"},
@@ -493,7 +494,7 @@ std::vector<BadInput> bad_inputs() {
        {"--elements: unknown element 'q'; expected a, e, i, raan, argp, nu (angles in degrees)"}},
       {"malformed_element",
        propagate_elements("a=8300,e=0.4.9,i=35,raan=20,argp=9,nu=0"),
-       {"--elements e: '0.4.9' is not a number"}},
+       {"--elements e: '0.4.9' is not a decimal number"}},
       {"parabolic_elements",
        propagate_elements("a=8300,e=1,i=35,raan=20,argp=9,nu=0"),
        {"eccentricity e = 1 (parabolic orbit) is not supported; use Cartesian --state"}},
@@ -509,7 +510,7 @@ std::vector<BadInput> bad_inputs() {
       {"unknown_param",
        propagate_with({"--param", "nu=1"}),
        {"model 'two_body' has no parameter 'nu'; its parameters are: mu"}},
-      {"malformed_param_value", propagate_with({"--param", "mu=abc"}), {"--param mu: 'abc' is not a number"}},
+      {"malformed_param_value", propagate_with({"--param", "mu=abc"}), {"--param mu: 'abc' is not a decimal number"}},
       {"param_without_value", propagate_with({"--param", "mu"}), {"--param: expected KEY=VALUE, but 'mu' was given"}},
       {"unknown_option",
        propagate_with({"--option", "bogus=1"}),
@@ -538,13 +539,17 @@ std::vector<BadInput> bad_inputs() {
         "0", "--json", "out.json"},
        {"--order", "0"}},
       {"missing_tof", propagate_two_body({"--state", leo_state, "--json", "out.json"}), {"--tof"}},
+      {"hex_tof",
+       propagate_two_body({"--state", leo_state, "--tof", "0x1p10", "--json", "out.json"}),
+       {"--tof: '0x1p10' is not a decimal number"}},
+      {"hex_time", propagate_with({"--times", "0x10"}), {"--times component 0: '0x10' is not a decimal number"}},
       {"nan_tof",
        propagate_two_body({"--state", leo_state, "--tof", "nan", "--json", "out.json"}),
-       {"--tof: expected a finite time of flight, but nan was given"}},
+       {"--tof: 'nan' is not a decimal number"}},
       {"inf_tof",
        propagate_two_body({"--state", leo_state, "--tof", "1e999", "--json", "out.json"}),
-       {"--tof: expected a finite time of flight, but inf was given"}},
-      // Issue 15, item 16: values that were taken silently.
+       {"--tof: '1e999' overflows a double"}},
+      // Values that were taken silently.
       {"empty_tof",
        propagate_two_body({"--state", leo_state, "--tof", "", "--json", "out.json"}),
        {"--tof: expected a number, but an empty value was given"}},
@@ -584,10 +589,10 @@ std::vector<BadInput> bad_inputs() {
        {"--method: unknown integration method 'Verner98'; the methods are rk87, verner98"}},
       {"max_steps_zero",
        propagate_with({"--max-steps", "0"}),
-       {"--max-steps must be a positive integer, but '0' was given"}},
+       {"--max-steps must be an integer in the [1, 9223372036854775807] range, but '0' was given"}},
       {"max_steps_not_a_number",
        propagate_with({"--max-steps", "1e3"}),
-       {"--max-steps must be a positive integer, but '1e3' was given"}},
+       {"--max-steps must be an integer in the [1, 9223372036854775807] range, but '1e3' was given"}},
   };
 }
 

@@ -1,4 +1,4 @@
-// `sens propagate --batch FILE` (issue 12, item 1), run as the real command: one JSON object with
+// `sens propagate --batch FILE`, run as the real command: one JSON object with
 // a results array in input order whose elements are, key for key and bit for bit, what single
 // `sens propagate` runs give; absent columns taken from the command line; a failing row with its
 // status and exit code 2; malformed files refused before any work, naming the line and the column,
@@ -170,11 +170,11 @@ TEST(CliBatch, MalformedFilesAreRefusedNamingLineAndColumnAndNothingIsWritten) {
       {"count.csv", fmt::format("x,y,z,vx,vy,vz\n{}\n1,2,3\n", good),
        "--batch count.csv: line 3 (row 2) has 3 cells, but the header names 6 columns"},
       {"text.csv", fmt::format("x,y,z,vx,vy,vz\n{}\n1,2,3,4,five,6\n", good),
-       "--batch text.csv: line 3 (row 2), column 'vy': 'five' is not a number"},
+       "--batch text.csv: line 3 (row 2), column 'vy': 'five' is not a decimal number"},
       {"nan.csv", "x,y,z,vx,vy,vz\n1,2,3,4,5,nan\n",
-       "--batch nan.csv: line 2 (row 1), column 'vz': expected a finite number, but 'nan' was given"},
+       "--batch nan.csv: line 2 (row 1), column 'vz': 'nan' is not a decimal number"},
       {"inf.csv", fmt::format("tof,x,y,z,vx,vy,vz\ninf,{}\n", good),
-       "--batch inf.csv: line 2 (row 1), column 'tof': expected a finite number, but 'inf' was given"},
+       "--batch inf.csv: line 2 (row 1), column 'tof': 'inf' is not a decimal number"},
       {"emptycell.csv", "x,y,z,vx,vy,vz\n1,2,,4,5,6\n",
        "--batch emptycell.csv: line 2 (row 1), column 'z': expected a number, but an empty value was given"},
       {"unknown.csv", fmt::format("x,y,z,vx,vy,w\n{}\n", good),

@@ -1,4 +1,4 @@
-// What `sens` writes (issue 15, items 1-7): a unique temporary file renamed into place, no link
+// What `sens` writes: a unique temporary file renamed into place, no link
 // followed, no input overwritten, standard output checked, files and folders flushed, character
 // devices and FIFOs written in place, the path checked before the work, and concurrent writers of
 // one path that never mix (apps/sens/output_file.hpp).
@@ -26,7 +26,7 @@ std::vector<std::string> quick_propagation(const std::string& json) {
   return propagate_two_body({"--state", leo_state, "--tof", "60", "--order", "0", "--json", json});
 }
 
-// Item 1: the temporary name was `<target>.tmp-sens`, opened with truncation, following links: a
+// The temporary name was `<target>.tmp-sens`, opened with truncation, following links: a
 // link planted under that name sent the result into whatever it pointed to.
 TEST(CliOutput, APlantedTemporaryNameIsNotFollowed) {
   TempDir dir;
@@ -40,7 +40,7 @@ TEST(CliOutput, APlantedTemporaryNameIsNotFollowed) {
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"out.json", "out.json.tmp-sens", "victim.txt"}));
 }
 
-// Item 1: a target that is a symbolic link is refused, naming it; what it points to is untouched.
+// A target that is a symbolic link is refused, naming it; what it points to is untouched.
 TEST(CliOutput, ASymbolicLinkTargetIsRefused) {
   TempDir dir;
   write_file(dir / "victim.txt", "precious\n");
@@ -56,7 +56,7 @@ TEST(CliOutput, ASymbolicLinkTargetIsRefused) {
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"out.json", "victim.txt"}));
 }
 
-// Item 2: a failed rename was reported as "cannot move the output into 'x': Success" (the errno
+// A failed rename was reported as "cannot move the output into 'x': Success" (the errno
 // was overwritten by the clean-up). A directory target is now refused before the work, by name.
 TEST(CliOutput, ADirectoryTargetIsRefusedNamingIt) {
   TempDir dir;
@@ -69,7 +69,7 @@ TEST(CliOutput, ADirectoryTargetIsRefusedNamingIt) {
   EXPECT_EQ(read_file(dir / "out.json" / "keep.txt"), "x");
 }
 
-// Item 2, at the commit: a rename that fails names the path and the system's reason, and leaves no
+// A rename that fails names the path and the system's reason, and leaves no
 // temporary file behind.
 TEST(CliOutput, AFailedRenameKeepsTheSystemsReason) {
   TempDir dir;
@@ -84,7 +84,7 @@ TEST(CliOutput, AFailedRenameKeepsTheSystemsReason) {
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.json"});
 }
 
-// Item 3: writes to standard output were not checked: `sens list --json > /dev/full` exited 0.
+// Writes to standard output were not checked: `sens list --json > /dev/full` exited 0.
 TEST(CliOutput, StandardOutputWritesAreChecked) {
   TempDir dir;
   const CliOptions full{{}, "/dev/full"};
@@ -103,7 +103,7 @@ TEST(CliOutput, StandardOutputWritesAreChecked) {
   EXPECT_TRUE(dir.entries().empty());
 }
 
-// Item 4: neither the file nor its folder was flushed, so a crash after `sens` returned could
+// Neither the file nor its folder was flushed, so a crash after `sens` returned could
 // lose the result. Seen with strace: one fsync for the file, one for the folder.
 TEST(CliOutput, TheFileAndItsFolderAreFlushed) {
   TempDir dir;
@@ -129,7 +129,7 @@ TEST(CliOutput, TheFileAndItsFolderAreFlushed) {
   EXPECT_TRUE(is_complete_result(read_file(dir / "out.json")));
 }
 
-// Item 5: an output could overwrite an input: `--model ./sens-model-two_body.so --json` the same
+// An output could overwrite an input: `--model ./sens-model-two_body.so --json` the same
 // file replaced the plugin. The same file by another name (a hard link) is caught too.
 TEST(CliOutput, AnInputIsNeverOverwritten) {
   TempDir dir;
@@ -150,7 +150,7 @@ TEST(CliOutput, AnInputIsNeverOverwritten) {
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"link.json", "sens-model-two_body.so"}));
 }
 
-// Item 7: an unwritable output path was found only after the work (here the work fails too: the
+// An unwritable output path was found only after the work (here the work fails too: the
 // output's error must come first, before the propagation that would fail).
 TEST(CliOutput, ThePathIsCheckedBeforeTheWork) {
   TempDir dir;

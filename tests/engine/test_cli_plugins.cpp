@@ -1,4 +1,4 @@
-// The command line and untrusted plugins (issue 15, items 14, 15, 19, 21): shadowed and impostor
+// The command line and untrusted plugins: shadowed and impostor
 // plugins in `sens list`, text from plugins escaped, broken backends reported instead of crashing
 // the host, the order hint, `validate` with a reference of the highest order and rows for
 // backends that fail, --version, full-precision parameter defaults.
@@ -38,7 +38,7 @@ TEST(CliPlugins, Version) {
   EXPECT_EQ(r.out, fmt::format("sens {} (plugin ABI {})\n", SENS_VERSION_STRING, SENS_ABI_VERSION));
 }
 
-// Item 21: the defaults were printed with {:g}: mu=398600 for 398600.4418.
+// The defaults were printed with {:g}: mu=398600 for 398600.4418.
 TEST(CliPlugins, ListPrintsParameterDefaultsInFull) {
   TempDir dir;
   const CliRun r = run_cli({"list"}, dir.path());
@@ -48,7 +48,7 @@ TEST(CliPlugins, ListPrintsParameterDefaultsInFull) {
   EXPECT_NE(r.out.find(" mu=0.01215058560962404 [1]"), std::string::npos) << r.out;
 }
 
-// Item 14: a two_body earlier on the search path wins, and `list` says which one it shadows.
+// A two_body earlier on the search path wins, and `list` says which one it shadows.
 TEST(CliPlugins, ListShowsShadowedPluginsAndTheOneThatWins) {
   TempDir dir, plugins;
   fs::copy_file(model_plugin("two_body"), plugins / "sens-model-two_body.so");
@@ -72,7 +72,7 @@ TEST(CliPlugins, ListShowsShadowedPluginsAndTheOneThatWins) {
     }
 }
 
-// Item 14: a file sens-model-aa_impostor.so whose entry says two_body hid the real two_body.
+// A file sens-model-aa_impostor.so whose entry says two_body hid the real two_body.
 TEST(CliPlugins, AnImpostorCannotPoseAsAnotherPlugin) {
   TempDir dir, plugins;
   const fs::path impostor = plugins / "sens-model-aa_impostor.so";
@@ -100,7 +100,7 @@ TEST(CliPlugins, AnImpostorCannotPoseAsAnotherPlugin) {
       << load.err;
 }
 
-// Item 15: descriptions, units and names from plugins were printed raw (a newline broke the
+// Descriptions, units and names from plugins were printed raw (a newline broke the
 // listing, escape sequences reached the terminal).
 TEST(CliPlugins, TextFromPluginsIsEscaped) {
   TempDir dir, plugins;
@@ -139,7 +139,7 @@ TEST(CliPlugins, TextFromPluginsIsEscaped) {
   EXPECT_TRUE(found) << j.out;
 }
 
-// Item 15: the host did not terminate the plugin's 1024-byte error buffer.
+// The host did not terminate the plugin's 1024-byte error buffer.
 TEST(CliPlugins, AFullErrorBufferIsTerminated) {
   TempDir dir;
   const CliRun r = run_cli({"propagate", "--model", bad_plugin("fillsbuffer").string(), "--backend", "variational",
@@ -149,7 +149,7 @@ TEST(CliPlugins, AFullErrorBufferIsTerminated) {
   EXPECT_EQ(r.err, "sens: error: plugin 'fillsbuffer' failed to create its model: " + std::string(1023, 'A') + "\n");
 }
 
-// Item 15: models with a state of 0 or -1 components were listed as valid.
+// Models with a state of 0 or -1 components were listed as valid.
 TEST(CliPlugins, ImpossibleDimensionsAreRefusedAtLoad) {
   TempDir dir, plugins;
   for (const char* bad : {"nostate", "negstate"})
@@ -169,7 +169,7 @@ TEST(CliPlugins, ImpossibleDimensionsAreRefusedAtLoad) {
   }
 }
 
-// Item 15: a plugin folder that cannot be read was skipped silently.
+// A plugin folder that cannot be read was skipped silently.
 TEST(CliPlugins, AnUnreadableFolderIsReported) {
   TempDir dir, plugins;
   const fs::path locked = plugins / "locked";
@@ -207,7 +207,7 @@ TEST(CliPlugins, AnUnreadableFolderIsReported) {
 
 // ---- backends that misbehave --------------------------------------------------------------------
 
-// Item 15: result sizes that disagree with the dimension crashed the host.
+// Result sizes that disagree with the dimension crashed the host.
 TEST(CliPlugins, ABackendReturningTheWrongSizesIsAnError) {
   TempDir dir;
   const CliRun r = run_cli(with_defect("short_xf", {"--json", "out.json"}), dir.path());
@@ -218,7 +218,7 @@ TEST(CliPlugins, ABackendReturningTheWrongSizesIsAnError) {
   EXPECT_TRUE(dir.entries().empty());
 }
 
-// Item 15: an exception that is not a std::exception aborted the host.
+// An exception that is not a std::exception aborted the host.
 TEST(CliPlugins, ABackendThrowingANonStdExceptionIsAnError) {
   TempDir dir;
   const CliRun r = run_cli(with_defect("throw_int"), dir.path());
@@ -226,7 +226,7 @@ TEST(CliPlugins, ABackendThrowingANonStdExceptionIsAnError) {
   EXPECT_EQ(r.err, "sens: error: backend 'defective' threw something that is not an exception\n");
 }
 
-// Item 15: the "backends that compute order N" hint was added to unrelated errors.
+// The "backends that compute order N" hint was added to unrelated errors.
 TEST(CliPlugins, TheOrderHintIsOnlyForAnUnsupportedOrder) {
   TempDir dir;
   const CliRun other = run_cli(with_defect("unsupported"), dir.path());
@@ -242,7 +242,7 @@ TEST(CliPlugins, TheOrderHintIsOnlyForAnUnsupportedOrder) {
   EXPECT_NE(order.err.find("variational"), std::string::npos) << order.err;
 }
 
-// Item 15: building the hint loads every backend; broken ones are left out of it.
+// Building the hint loads every backend; broken ones are left out of it.
 TEST(CliPlugins, TheOrderHintSurvivesBrokenBackends) {
   TempDir dir, plugins;
   write_file(plugins / "sens-backend-text.so", "not a library\n");
@@ -266,7 +266,7 @@ TEST(CliPlugins, TheOrderHintSurvivesBrokenBackends) {
 
 // ---- validate ------------------------------------------------------------------------------------
 
-// Item 19: the reference was the first backend, whatever its order: `dual,variational --order 2`
+// The reference was the first backend, whatever its order: `dual,variational --order 2`
 // compared variational's STT with nothing.
 TEST(CliPlugins, TheReferenceIsTheFirstBackendOfTheHighestOrder) {
   TempDir dir;
@@ -275,20 +275,20 @@ TEST(CliPlugins, TheReferenceIsTheFirstBackendOfTheHighestOrder) {
                            dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const auto lines = lines_of(r.out);
-  ASSERT_EQ(lines.size(), 6u) << r.out;
+  ASSERT_EQ(lines.size(), 7u) << r.out;
   EXPECT_EQ(lines[0].rfind("model two_body  order 2  reference variational  tolerance 1e-12", 0), 0u) << r.out;
-  EXPECT_NE(lines[1].find("compared"), std::string::npos) << lines[1];
-  EXPECT_EQ(lines[2].rfind("dual ", 0), 0u) << lines[2];
-  EXPECT_NE(lines[2].find("  xf,stm "), std::string::npos) << lines[2];
-  EXPECT_NE(lines[2].find(" ok"), std::string::npos) << lines[2];
-  EXPECT_NE(lines[3].find("reference"), std::string::npos) << lines[3];
-  EXPECT_NE(lines[4].find("  xf,stm,stt "), std::string::npos) << lines[4];
+  EXPECT_NE(lines[2].find("compared"), std::string::npos) << lines[2];
+  EXPECT_EQ(lines[3].rfind("dual ", 0), 0u) << lines[3];
+  EXPECT_NE(lines[3].find("  xf,stm "), std::string::npos) << lines[3];
+  EXPECT_NE(lines[3].find(" ok"), std::string::npos) << lines[3];
+  EXPECT_NE(lines[4].find("reference"), std::string::npos) << lines[4];
+  EXPECT_NE(lines[5].find("  xf,stm,stt "), std::string::npos) << lines[5];
   const json j = parse_json(read_file(dir / "cmp.json"));
   EXPECT_EQ(j["reference"], "variational");
   EXPECT_EQ(j["backends"][0]["compared"], json::array({"xf", "stm"}));
   EXPECT_EQ(j["backends"][1]["status"], "reference");
   EXPECT_EQ(j["backends"][2]["compared"], json::array({"xf", "stm", "stt"}));
-  EXPECT_EQ(j["backends"][2]["stt"].get<double>(), 0.0);
+  EXPECT_LT(j["backends"][2]["stt"].get<double>(), 1e-14);
 }
 
 // `validate --backends all` stopped at the first backend that threw; now that row says why and

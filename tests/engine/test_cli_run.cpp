@@ -1,4 +1,4 @@
-// A run of `sens` as it goes (issue 15, items 8, 10, 12): the progress line, --max-steps, Ctrl-C
+// A run of `sens` as it goes: the progress line, --max-steps, Ctrl-C
 // and SIGTERM through the Monitor, and results that cannot be trusted (non-finite, a time of flight
 // lost in the resolution of t0).
 #include <fmt/format.h>
@@ -148,7 +148,7 @@ void expect_clean_stop(int sig, const std::string& name) {
 TEST(CliRun, SigintStopsARunCleanly) { expect_clean_stop(SIGINT, "SIGINT"); }
 TEST(CliRun, SigtermStopsARunCleanly) { expect_clean_stop(SIGTERM, "SIGTERM"); }
 
-// Item 8: a result that overflows is an error naming what went non-finite (the engine's checks,
+// A result that overflows is an error naming what went non-finite (the engine's checks,
 // seen through the CLI): the integrator's check for variational, the result's entry for parallel.
 TEST(CliRun, ANonFiniteResultIsAnErrorNamingIt) {
   TempDir dir;
@@ -169,7 +169,7 @@ TEST(CliRun, ANonFiniteResultIsAnErrorNamingIt) {
   EXPECT_TRUE(dir.entries().empty());
 }
 
-// Item 10: t0 + tof == t0 for a nonzero tof (1e20 + 100) silently propagated nothing.
+// T0 + tof == t0 for a nonzero tof (1e20 + 100) silently propagated nothing.
 TEST(CliRun, ATimeOfFlightBelowTheResolutionOfT0IsRefused) {
   TempDir dir;
   const CliRun r = run_cli(

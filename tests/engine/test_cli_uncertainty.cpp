@@ -1,4 +1,4 @@
-// `sens uncertainty` (issue 12, item 4), run as the real command: the JSON with the first- and
+// `sens uncertainty`, run as the real command: the JSON with the first- and
 // second-order maps and the Monte Carlo check, the text summary, the PNG, and bad input refused
 // before any work with nothing written.
 #include <gtest/gtest.h>
@@ -107,11 +107,11 @@ TEST(CliUncertainty, BadInputIsRefusedBeforeAnyWorkAndNothingIsWritten) {
       {{"--covariance", "p.csv", "--json", "out.json"},
        "p.csv",
        "1 0 0 0 0 0\n0 1 0 0 0 0\n0 0 1 x 0 0\n0 0 0 1 0 0\n0 0 0 0 1 0\n0 0 0 0 0 1\n",
-       "--covariance p.csv: line 3, column 4: 'x' is not a number"},
+       "--covariance p.csv: line 3, column 4: 'x' is not a decimal number"},
       {{"--covariance", "p.csv", "--json", "out.json"},
        "p.csv",
        "1 0 0 0 0 0\n0 1 0 0 0 0\n0 0 1 0 0 0\n0 0 0 nan 0 0\n0 0 0 0 1 0\n0 0 0 0 0 1\n",
-       "--covariance p.csv: line 4, column 4: expected a finite number, but 'nan' was given"},
+       "--covariance p.csv: line 4, column 4: 'nan' is not a decimal number"},
       {{"--covariance", "p.csv", "--json", "out.json"},
        "p.csv",
        "1 0 0 0 0 0\n0 1 0 0 0 0\n0 0 1 0 0 0\n0 0 0 -1 0 0\n0 0 0 0 1 0\n0 0 0 0 0 1\n",

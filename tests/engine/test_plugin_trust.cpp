@@ -1,4 +1,4 @@
-// A plugin is untrusted code and data (issue 15, items 14, 15), at the registry and the engine: its
+// A plugin is untrusted code and data, at the registry and the engine: its
 // file name must say what its entry says, its name must be a plugin name, its error buffer is
 // terminated by the host, impossible dimensions are refused, shadowed plugins and unreadable
 // folders are reported, and the engine turns its wrong sizes and foreign exceptions into errors.

@@ -1,4 +1,4 @@
-// Uncertainty propagation (uncertainty.hpp, issue 12, item 4): the first- and second-order maps of
+// Uncertainty propagation (uncertainty.hpp): the first- and second-order maps of
 // a Gaussian against a flow whose second-order expansion is exact (a quadratic map, with the
 // moments worked out by hand), the Gaussian sampler against the moments it should have, and on the
 // seed orbit the second-order mean and covariance closer to a Monte Carlo batch than the first-order
@@ -13,6 +13,7 @@
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
 #include <sens/uncertainty.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <string>
 
 #include "sens_test/owned_backend.hpp"
@@ -131,7 +132,7 @@ TEST(Uncertainty, BadCovariancesAreRefused) {
 // Measured (seed 2006): mean 0.705 (first) vs 0.031 (second), covariance 1.22 vs 0.71; the
 // sampling noise of both is below 0.1 at 10^4 samples.
 TEST(Uncertainty, SecondOrderIsCloserToMonteCarloThanFirstOrderOnTheSeedOrbit) {
-  const ModelDynamics<models::TwoBody> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body");
   Problem p;
   p.x0 = sens_test::seed_state();
   p.tf = 2.0 * sens_test::seed_period();

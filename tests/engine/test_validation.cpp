@@ -21,6 +21,7 @@
 #include <sens/models/cr3bp.hpp>
 #include <sens/models/two_body.hpp>
 #include <sens/models/two_body_j2.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <string>
 #include <thread>
 
@@ -93,8 +94,8 @@ class FirstOrderOnly final : public SensitivityBackend {
   mutable int calls = 0;
 };
 
-const ModelDynamics<models::TwoBody>& two_body() {
-  static const ModelDynamics<models::TwoBody> d;
+const sens::Dynamics& two_body() {
+  static const sens::Dynamics& d = sens_in_tree::model("two_body");
   return d;
 }
 const sens_test::OwnedBackend variational{sens::backends::variational::create()};
@@ -161,18 +162,34 @@ TEST(EngineValidation, NonFiniteTimes) {
                "t0 must be finite, but a value of nan was given");
 }
 
-TEST(EngineValidation, NonPositiveTolerances) {
-  for (double bad : {0.0, -1e-10, nan_v, inf_v}) {
+// One rule for the tolerances (check_integrator_options): finite, >= 0, not both 0.
+TEST(EngineValidation, ToleranceRule) {
+  for (double bad : {-1e-10, nan_v, inf_v}) {
     Problem p = leo_problem();
     p.integrator.rtol = bad;
-    expect_error([&] { validate(two_body(), variational, p); }, ErrorKind::invalid_input,
-                 fmt::format("rtol must be a positive finite number, but a value of {} was given", bad));
+    expect_error(
+        [&] { validate(two_body(), variational, p); }, ErrorKind::invalid_input,
+        fmt::format("rtol must be a finite number >= 0 (the relative tolerance), but a value of {} was given", bad));
     p = leo_problem();
     p.integrator.atol = bad;
-    expect_error([&] { validate(two_body(), variational, p); }, ErrorKind::invalid_input,
-                 fmt::format("atol must be a positive finite number, but a value of {} was given", bad));
+    expect_error(
+        [&] { validate(two_body(), variational, p); }, ErrorKind::invalid_input,
+        fmt::format("atol must be a finite number >= 0 (the absolute tolerance), but a value of {} was given", bad));
   }
   Problem p = leo_problem();
+  p.integrator.rtol = p.integrator.atol = 0.0;
+  expect_error([&] { validate(two_body(), variational, p); }, ErrorKind::invalid_input,
+               "rtol and atol must not both be 0");
+  // A pure relative and a pure absolute tolerance are allowed, and propagate.
+  for (const auto& [rtol, atol] : {std::pair{1e-12, 0.0}, std::pair{0.0, 1e-9}}) {
+    p = leo_problem();
+    p.integrator.rtol = rtol;
+    p.integrator.atol = atol;
+    EXPECT_NO_THROW(validate(two_body(), variational, p));
+    const sens::Result r = sens::propagate(two_body(), variational, p);
+    EXPECT_TRUE(r.ok()) << r.message;
+  }
+  p = leo_problem();
   p.integrator.max_steps = 0;
   expect_error([&] { validate(two_body(), variational, p); }, ErrorKind::invalid_input,
                "max_steps must be at least 1, but a value of 0 was given");
@@ -236,15 +253,24 @@ TEST(EngineValidation, BadOptionValues) {
     expect_error([&] { (void)v.integer("n", 1, 10); }, ErrorKind::invalid_input,
                  fmt::format("backend 'b': option n must be an integer in the [1, 10] range, but '{}' was given", bad));
   }
-  for (const char* bad : {"abc", "1e-6x", "", "nan", "inf", "2", "-1e-3"}) {
+  // The library's one number rule (sens/parse.hpp), then the option's range.
+  for (const char* bad : {"abc", "1e-6x", "nan", "inf", "0x1p-3"}) {
     const OptionValues v("b", specs, {{"h", bad}});
     expect_error([&] { (void)v.real("h", 0.0, 1.0); }, ErrorKind::invalid_input,
-                 fmt::format("backend 'b': option h must be a number in the [0, 1] range, but '{}' was given", bad));
+                 fmt::format("backend 'b': option h: '{}' is not a decimal number", bad));
+  }
+  const OptionValues empty("b", specs, {{"h", ""}});
+  expect_error([&] { (void)empty.real("h", 0.0, 1.0); }, ErrorKind::invalid_input,
+               "backend 'b': option h: expected a number, but an empty value was given");
+  for (const char* bad : {"2", "-1e-3"}) {
+    const OptionValues v("b", specs, {{"h", bad}});
+    expect_error([&] { (void)v.real("h", 0.0, 1.0); }, ErrorKind::invalid_input,
+                 fmt::format("backend 'b': option h must be in the [0, 1] range, but '{}' was given", bad));
   }
 }
 
 TEST(EngineValidation, BadParameter) {
-  const ModelDynamics<models::TwoBody> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body");
   Problem p = leo_problem();
   expect_error([&] { set_parameter(p, d, "nu", 1.0); }, ErrorKind::not_found,
                "model 'two_body' has no parameter 'nu'; its parameters are: mu");
@@ -270,13 +296,13 @@ TEST(EngineValidation, BadParameter) {
 }
 
 TEST(EngineValidation, ParameterRangesAreTheModelsOwn) {
-  const ModelDynamics<models::Cr3bp> cr3bp;
+  const sens::Dynamics& cr3bp = sens_in_tree::model("cr3bp");
   Problem p;
   expect_error([&] { set_parameter(p, cr3bp, "mu", 2.0); }, ErrorKind::invalid_input,
                "parameter 'mu' of model 'cr3bp' must be a finite number in the (0, 0.5] range, but a value of 2 was "
                "given");
   EXPECT_NO_THROW(set_parameter(p, cr3bp, "mu", 0.5));
-  const ModelDynamics<models::TwoBodyJ2> j2;
+  const sens::Dynamics& j2 = sens_in_tree::model("two_body_j2");
   p = Problem{};
   expect_error([&] { set_parameter(p, j2, "radius", -6378.0); }, ErrorKind::invalid_input,
                "parameter 'radius' of model 'two_body_j2' must be a finite number in the (0, inf) range, but a value "
@@ -289,7 +315,7 @@ TEST(EngineValidation, ParameterRangesAreTheModelsOwn) {
 
 // One loaded model serves several threads at once: the parameters travel with each problem.
 TEST(EngineThreads, OneModelObjectServesTwoThreadsWithDifferentParameters) {
-  const ModelDynamics<models::TwoBody> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body");
   const auto dual = backends::dual::create();
   Problem a = leo_problem(6000.0), b = leo_problem(6000.0);
   set_parameter(a, d, "mu", mu_earth);
@@ -529,7 +555,7 @@ TEST(EngineIntegration, AZeroStartingStepIsAnImmediateUnderflow) {
   }
 }
 
-// A numerical failure is a status with the partial result, not an exception (issue 11, item 7).
+// A numerical failure is a status with the partial result, not an exception.
 TEST(EngineIntegration, AFailureIsAStatusWithThePartialResultUpToIt) {
   // Free fall from rest into the centre: a step-size underflow just before r = 0.
   Problem p;
@@ -567,7 +593,9 @@ TEST(EngineIntegration, AFailureIsAStatusWithThePartialResultUpToIt) {
   // arithmetic, so the same bits, as their full results are.
   p.order = 1;
   const Result rd = sens::propagate(two_body(), *backends::dual::create(), p);
-  const Result rv = sens::propagate(two_body(), *backends::variational::create(), p);
+  Problem directional = p;
+  directional.options = {{"rhs", "directional"}};
+  const Result rv = sens::propagate(two_body(), *backends::variational::create(), directional);
   const Result rh = sens::propagate(two_body(), *backends::hyperdual::create(), p);
   EXPECT_EQ(rd.t_end, rv.t_end);
   EXPECT_EQ(rd.xf, rv.xf);

@@ -14,13 +14,14 @@
 #include <sens/diff/pointwise.hpp>
 #include <sens/dynamics.hpp>
 #include <sens/engine.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/cr3bp.hpp>
 #include <sens/models/orbit_raising.hpp>
 #include <sens/models/shuttle_reentry.hpp>
 #include <sens/models/two_body.hpp>
 #include <sens/models/two_body_j2.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <span>
 #include <vector>
 
@@ -166,9 +167,10 @@ Vec integrate(const sens::Dynamics& d, Vec x, double t0, double tf, double tol, 
   };
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = tol;
-  sens::Rk87Workspace<double> ws;
+  sens::IntegratorWorkspace<double> ws;
   ws.resize(d.state_dim());
-  const sens::IntegrationStats st = sens::rk87_integrate(f, d.state_dim(), d.state_dim(), t0, tf, x.data(), opt, ws);
+  const sens::IntegrationStats st =
+      sens::integrate_adaptive(f, d.state_dim(), d.state_dim(), t0, tf, x.data(), opt, ws);
   EXPECT_EQ(st.status, sens::IntegrationStatus::success);
   return x;
 }
@@ -220,7 +222,7 @@ double j2_energy(const Vec& x) {
 }
 
 TEST(TwoBodyJ2, RhsIsMinusGradientOfThePotential) {
-  const sens::ModelDynamics<sens::models::TwoBodyJ2> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body_j2");
   const Vec x = {4100.0, -3300.0, 4650.0, 1.2, 5.9, -3.4};
   const Vec f = eval_rhs(d, x);
   // Term-by-term derivative of U (expanded form, written independently of the model's factoring):
@@ -253,17 +255,17 @@ TEST(TwoBodyJ2, RhsIsMinusGradientOfThePotential) {
 }
 
 TEST(TwoBodyJ2, ReducesToTwoBodyWhenJ2IsZero) {
-  const sens::ModelDynamics<sens::models::TwoBodyJ2> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body_j2");
   sens::Problem no_j2;
   sens::set_parameter(no_j2, d, "j2", 0.0);
-  const sens::ModelDynamics<sens::models::TwoBody> kepler;
+  const sens::Dynamics& kepler = sens_in_tree::model("two_body");
   const Vec x = {-5100.0, 2200.0, -3900.0, -2.5, -4.9, 3.1};
   const Vec f = eval_rhs(d, x, {}, 0.0, no_j2.params), g = eval_rhs(kepler, x);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(f[i], g[i], 1e-15 * std::abs(g[i])) << i;
 }
 
 TEST(TwoBodyJ2, DerivativesMatchCentralDifferences) {
-  const sens::ModelDynamics<sens::models::TwoBodyJ2> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body_j2");
   const Vec x = {4100.0, -3300.0, 4650.0, 1.2, 5.9, -3.4};
   expect_derivatives_match_central_differences(d, x, {}, {7000, 7000, 7000, 7.5, 7.5, 7.5});
 }
@@ -275,7 +277,7 @@ Vec leo_state() {
 }
 
 TEST(TwoBodyJ2, ConservesEnergyAndPolarAngularMomentumOverTenOrbits) {
-  const sens::ModelDynamics<sens::models::TwoBodyJ2> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body_j2");
   const Vec x0 = leo_state();
   const double period = 2 * pi * std::sqrt(std::pow(7000.0, 3) / kMuEarth);
   const double e0 = j2_energy(x0), hz0 = x0[0] * x0[4] - x0[1] * x0[3];
@@ -300,7 +302,7 @@ TEST(TwoBodyJ2, ConservesEnergyAndPolarAngularMomentumOverTenOrbits) {
 }
 
 TEST(TwoBodyJ2, StmIsSymplecticAndPredictsPerturbedTrajectory) {
-  const sens::ModelDynamics<sens::models::TwoBodyJ2> d;
+  const sens::Dynamics& d = sens_in_tree::model("two_body_j2");
   const Vec x0 = leo_state();
   const double tf = 6000.0;
   const sens::Result r = propagate_stm(d, x0, tf, 1e-13);
@@ -356,7 +358,7 @@ double l1_position(double mu) {
 }
 
 TEST(Cr3bp, RhsMatchesHandComputedValueAndPseudoPotential) {
-  const sens::ModelDynamics<sens::models::Cr3bp> d;
+  const sens::Dynamics& d = sens_in_tree::model("cr3bp");
   const Vec x = {0.45, -0.6, 0.2, 0.3, -0.15, 0.05};
   const Vec f = eval_rhs(d, x);
   const long double mu = kMuEm, X = x[0], Y = x[1], Z = x[2];
@@ -382,7 +384,7 @@ TEST(Cr3bp, RhsMatchesHandComputedValueAndPseudoPotential) {
 }
 
 TEST(Cr3bp, CollinearPointL1IsAnEquilibrium) {
-  const sens::ModelDynamics<sens::models::Cr3bp> d;
+  const sens::Dynamics& d = sens_in_tree::model("cr3bp");
   const double xl1 = l1_position(kMuEm);
   EXPECT_NEAR(xl1, 0.8369, 1e-4);  // Earth-Moon L1, ~326 000 km from the Earth
   const Vec f = eval_rhs(d, {xl1, 0, 0, 0, 0, 0});
@@ -390,14 +392,14 @@ TEST(Cr3bp, CollinearPointL1IsAnEquilibrium) {
 }
 
 TEST(Cr3bp, DerivativesMatchCentralDifferences) {
-  const sens::ModelDynamics<sens::models::Cr3bp> d;
+  const sens::Dynamics& d = sens_in_tree::model("cr3bp");
   expect_derivatives_match_central_differences(d, {0.45, -0.6, 0.2, 0.3, -0.15, 0.05}, {}, {1, 1, 1, 1, 1, 1});
   // Close to the Moon, where the r2^-3 terms dominate.
   expect_derivatives_match_central_differences(d, {0.95, 0.03, -0.02, 0.1, 0.4, 0.2}, {}, {0.05, 0.05, 0.05, 1, 1, 1});
 }
 
 TEST(Cr3bp, JacobiConstantIsConserved) {
-  const sens::ModelDynamics<sens::models::Cr3bp> d;
+  const sens::Dynamics& d = sens_in_tree::model("cr3bp");
   const Vec x0 = {0.45, -0.6, 0.2, 0.3, -0.15, 0.05};  // a generic 3-D arc, never near a primary
   const double c0 = jacobi(x0);
   Vec x = x0;
@@ -440,7 +442,7 @@ PeriodicOrbit l1_lyapunov_orbit(const sens::Dynamics& d, double amplitude) {
 }
 
 TEST(Cr3bp, LyapunovOrbitMonodromyHasTheHamiltonianSpectrum) {
-  const sens::ModelDynamics<sens::models::Cr3bp> d;
+  const sens::Dynamics& d = sens_in_tree::model("cr3bp");
   const PeriodicOrbit orbit = l1_lyapunov_orbit(d, 0.01);
   EXPECT_NEAR(orbit.period, 2.69, 0.05);  // small L1 Lyapunov orbits: period ~ 2 pi / 2.334
 
@@ -508,7 +510,7 @@ TEST(OrbitRaising, RhsMatchesCartesianNewtonianMotion) {
   // Independent check of Eq. 51-54 (signs, and which component gets sin / cos): move the point in
   // Cartesian coordinates under a = -mu R/|R|^3 + T (cos(beta) e_t + sin(beta) e_r) and take the
   // time derivative of its polar coordinates by a central difference along that flow.
-  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  const sens::Dynamics& d = sens_in_tree::model("orbit_raising");
   const double thrust = 0.01, mu = 1.0;
   const Vec x = {1.3, 0.4, 0.05, 0.85};
   for (double beta : {0.3, -1.1, 2.0}) {
@@ -544,7 +546,7 @@ TEST(OrbitRaising, RhsMatchesCartesianNewtonianMotion) {
 
 TEST(OrbitRaising, EnergyRateIsThrustPower) {
   // E = (v_r^2 + v_t^2)/2 - mu/r, dE/dt = v_r dv_r/dt + v_t dv_t/dt + mu v_r / r^2 = T (v_r sin(beta) + v_t cos(beta)).
-  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  const sens::Dynamics& d = sens_in_tree::model("orbit_raising");
   const double thrust = 0.01, mu = 1.0;
   const Vec x = {1.7, 2.1, -0.12, 0.7};
   auto energy_rate = [&](double beta) {
@@ -558,7 +560,7 @@ TEST(OrbitRaising, EnergyRateIsThrustPower) {
 }
 
 TEST(OrbitRaising, WithoutThrustACircularOrbitStaysCircular) {
-  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  const sens::Dynamics& d = sens_in_tree::model("orbit_raising");
   sens::Problem coast;
   sens::set_parameter(coast, d, "thrust", 0.0);
   Vec x = {1.0, 0.0, 0.0, 1.0};
@@ -573,7 +575,7 @@ TEST(OrbitRaising, WithoutThrustACircularOrbitStaysCircular) {
 }
 
 TEST(OrbitRaising, WithoutThrustAnEllipseClosesAfterItsKeplerPeriod) {
-  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  const sens::Dynamics& d = sens_in_tree::model("orbit_raising");
   sens::Problem coast;
   sens::set_parameter(coast, d, "thrust", 0.0);
   // Periapsis of an e = 0.3 ellipse with a = 1: r = 0.7, v_t = sqrt(mu (1 + e) / r_p).
@@ -586,12 +588,12 @@ TEST(OrbitRaising, WithoutThrustAnEllipseClosesAfterItsKeplerPeriod) {
 }
 
 TEST(OrbitRaising, DerivativesMatchCentralDifferences) {
-  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  const sens::Dynamics& d = sens_in_tree::model("orbit_raising");
   expect_derivatives_match_central_differences(d, {1.3, 0.4, 0.05, 0.85}, {0.3}, {1, 1, 1, 1, 1});
 }
 
 TEST(OrbitRaising, ControlSensitivityPredictsRepropagation) {
-  const sens::ModelDynamics<sens::models::OrbitRaising> d;
+  const sens::Dynamics& d = sens_in_tree::model("orbit_raising");
   const Vec x0 = {1.0, 0.0, 0.0, 1.0};
   const double beta = 0.2, tf = 3.0;
   const sens::Result r = propagate_stm(d, x0, tf, 1e-13, {beta});
@@ -616,7 +618,7 @@ const Vec kShuttleControls2 = {30.0 * deg, 20.0 * deg};
 // models and constants of Betts Example 6.1 (weight 203000 lb, g0 32.174, S 2690, C_L, C_D, q fits,
 // mu 0.14076539e17, Re 20902900, rho0 0.002378, h_r 23800).
 TEST(ShuttleReentry, RhsMatchesIndependentEvaluationAtBettsInitialState) {
-  const sens::ModelDynamics<sens::models::ShuttleReentry> d;
+  const sens::Dynamics& d = sens_in_tree::model("shuttle_reentry");
   const Vec f = eval_rhs(d, betts_initial_state(), kShuttleControls);
   const double ref[6] = {-446.78160479445793,  0.0012094798442559203,  0.0,
                          -0.36961809364328644, -5.1801804601172692e-7, -6.5517792017322742e-5};
@@ -630,7 +632,7 @@ TEST(ShuttleReentry, RhsMatchesIndependentEvaluationAtBettsInitialState) {
 }
 
 TEST(ShuttleReentry, RhsMatchesIndependentEvaluationOffTheEquator) {
-  const sens::ModelDynamics<sens::models::ShuttleReentry> d;
+  const sens::Dynamics& d = sens_in_tree::model("shuttle_reentry");
   const Vec f = eval_rhs(d, kShuttlePoint2, kShuttleControls2);
   const double ref[6] = {-916.007134672056,   0.00091710743061020944, 0.00049755993371924671,
                          -51.211832519078948, 0.0029704697389768431,  0.0015822082281408702};
@@ -639,7 +641,7 @@ TEST(ShuttleReentry, RhsMatchesIndependentEvaluationOffTheEquator) {
 
 TEST(ShuttleReentry, HeatingRateMatchesIndependentEvaluation) {
   using M = sens::models::ShuttleReentry;
-  const sens::ModelDynamics<M> d;
+  const sens::Dynamics& d = sens_in_tree::model("shuttle_reentry");
   const Vec params = sens::default_parameters(d);
   const double* p = params.data();
   const Vec x = betts_initial_state();
@@ -664,7 +666,7 @@ TEST(ShuttleReentry, HeatingRateMatchesIndependentEvaluation) {
 
 TEST(ShuttleReentry, SpecificEnergyDecaysAtTheDragPower) {
   // E = v^2/2 - mu/r: dE/dt = v dv/dt + (mu / r^2) dh/dt = -D v / m; lift does no work.
-  const sens::ModelDynamics<sens::models::ShuttleReentry> d;
+  const sens::Dynamics& d = sens_in_tree::model("shuttle_reentry");
   const double mu = 0.14076539e17, re = 20902900.0, mass = 203000.0 / 32.174;
   for (const auto& [x, u] :
        {std::pair{betts_initial_state(), kShuttleControls}, std::pair{kShuttlePoint2, kShuttleControls2}}) {
@@ -679,7 +681,7 @@ TEST(ShuttleReentry, SpecificEnergyDecaysAtTheDragPower) {
 }
 
 TEST(ShuttleReentry, DerivativesIncludingControlJacobianMatchCentralDifferences) {
-  const sens::ModelDynamics<sens::models::ShuttleReentry> d;
+  const sens::Dynamics& d = sens_in_tree::model("shuttle_reentry");
   const Vec scale = {23800, 1, 1, 25600, 1, 1, 1, 1};
   expect_derivatives_match_central_differences(d, betts_initial_state(), kShuttleControls, scale);
   expect_derivatives_match_central_differences(d, kShuttlePoint2, kShuttleControls2, scale);
@@ -693,7 +695,7 @@ TEST(ShuttleReentry, DerivativesIncludingControlJacobianMatchCentralDifferences)
 
 TEST(ShuttleReentry, ControlSensitivitiesOfAnEntryArcMatchRepropagation) {
   // The full width (6 states + 2 controls = 8 directions) through the variational backend.
-  const sens::ModelDynamics<sens::models::ShuttleReentry> d;
+  const sens::Dynamics& d = sens_in_tree::model("shuttle_reentry");
   const Vec x0 = betts_initial_state();
   const double tf = 200.0;
   const sens::Result r = propagate_stm(d, x0, tf, 1e-12, kShuttleControls);

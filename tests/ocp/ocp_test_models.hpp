@@ -1,20 +1,16 @@
-// Dynamics for the ocp tests: the two model headers wrapped by the core's model adapter (the
-// tests link the models directly; the CLI and the benchmark load the same models as plugins).
+// Dynamics for the ocp tests: the in-tree plugins of the two models (sens_in_tree), as the CLI and
+// the benchmark load them.
 #pragma once
 
 #include <memory>
-#include <sens/model_adapter.hpp>
-#include <sens/models/orbit_raising.hpp>
-#include <sens/models/shuttle_reentry.hpp>
+#include <sens_in_tree/in_tree.hpp>
 
 namespace ocp_test {
 
-inline std::shared_ptr<const sens::Dynamics> shuttle_dynamics() {
-  return std::make_shared<sens::ModelDynamics<sens::models::ShuttleReentry>>();
-}
+inline std::shared_ptr<const sens::Dynamics> shuttle_dynamics() { return sens_in_tree::model_ptr("shuttle_reentry"); }
 
 inline std::shared_ptr<const sens::Dynamics> orbit_raising_dynamics() {
-  return std::make_shared<sens::ModelDynamics<sens::models::OrbitRaising>>();
+  return sens_in_tree::model_ptr("orbit_raising");
 }
 
 }  // namespace ocp_test

@@ -1,6 +1,6 @@
 // `sens ocp solve` through its CLI11 definition: JSON keys, warm start from that JSON, the exact
-// messages of refused input (issue 15, item 17: warm-start files, node counts beyond the memory,
-// IPOPT values), and the outputs (items 5-7, 13, 22): checked before the solve, never an input,
+// messages of refused input (warm-start files, node counts beyond the memory,
+// IPOPT values), and the outputs: checked before the solve, never an input,
 // committed together, plots drawn without a shell.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -303,7 +303,7 @@ TEST(OcpCli, OutputsAreCheckedBeforeTheSolveAndNeverAnInput) {
   EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"warm.json"});
 }
 
-// Item 13: the folder was pasted into a shell command.
+// The folder was pasted into a shell command.
 TEST(OcpCli, PlotFolderNamesAreNotShellCode) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
   const sens_test::TempDir tmp;
@@ -321,7 +321,7 @@ TEST(OcpCli, PlotFolderNamesAreNotShellCode) {
   EXPECT_EQ(made, (std::vector<std::string>{"'$(touch pwned)'", "Bob's plots"}));
 }
 
-// Item 22: time axes labelled, angles in degrees, the heating rate against its limit, the
+// Time axes labelled, angles in degrees, the heating rate against its limit, the
 // discrepancy on a log scale.
 TEST(OcpCli, PlotsShowUnitsDegreesAndTheHeatingLimit) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
@@ -340,7 +340,7 @@ TEST(OcpCli, PlotsShowUnitsDegreesAndTheHeatingLimit) {
   EXPECT_NE(gp.find("set output 'discrepancy.png'\nset logscale y"), std::string::npos) << gp;
 }
 
-// Item 6: the --json file stayed behind when --plots failed. Now all outputs are committed together
+// The --json file stayed behind when --plots failed. Now all outputs are committed together
 // or not at all; the folder --plots created is removed too.
 TEST(OcpCli, AFailedPlotLeavesNothingBehind) {
   const sens_test::TempDir tmp, bin;

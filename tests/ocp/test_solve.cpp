@@ -12,7 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/ocp/problems.hpp>
 #include <sens/ocp/solver.hpp>
 #include <vector>
@@ -49,8 +49,8 @@ std::array<double, 8> shoot(const std::array<double, 3>& l0) {
   auto f = [](double, const double* x, double* dx) { pontryagin_rhs(x, dx); };
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-13;
-  sens::Rk87Workspace<double> ws(8);
-  const auto st = sens::rk87_integrate(f, 8, 8, 0.0, kTf, y.data(), opt, ws);
+  sens::IntegratorWorkspace<double> ws(8);
+  const auto st = sens::integrate_adaptive(f, 8, 8, 0.0, kTf, y.data(), opt, ws);
   EXPECT_EQ(st.status, sens::IntegrationStatus::success);
   return y;
 }

@@ -1,6 +1,5 @@
-// Shared fixtures of the parallel / cuda tests: one propagation problem per model, the models built
-// from their single header with that header's text as device source (as the model plugins do), and
-// the comparison of two results.
+// Shared fixtures of the parallel / cuda tests: one propagation problem per model (the in-tree
+// plugins, which carry their header's text as device source), and the comparison of two results.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -11,12 +10,7 @@
 #include <sens/backends/dual.hpp>
 #include <sens/backends/hyperdual.hpp>
 #include <sens/engine.hpp>
-#include <sens/model_adapter.hpp>
-#include <sens/models/cr3bp.hpp>
-#include <sens/models/orbit_raising.hpp>
-#include <sens/models/shuttle_reentry.hpp>
-#include <sens/models/two_body.hpp>
-#include <sens/models/two_body_j2.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -34,48 +28,29 @@ inline std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-// The model header's text lives as long as the process (Dynamics keeps a string_view).
-inline const std::string& model_source(const std::string& header) {
-  static std::vector<std::unique_ptr<std::string>> keep;
-  keep.push_back(std::make_unique<std::string>(
-      read_text(std::string(SENS_TEST_SOURCE_DIR) + "/models/include/sens/models/" + header)));
-  return *keep.back();
-}
-
 struct Case {
   std::string name;
-  std::shared_ptr<sens::Dynamics> dynamics;
+  std::shared_ptr<const sens::Dynamics> dynamics;
   std::vector<double> x0, u;
   double tof = 0.0;
 };
 
-template <class M>
-std::shared_ptr<sens::Dynamics> make_model(const std::string& header, const char* type) {
-  return std::make_shared<sens::ModelDynamics<M>>(model_source(header), type);
+// The in-tree model `name` (sens_in_tree: its plugin, with the header's text for NVRTC).
+inline std::shared_ptr<const sens::Dynamics> make_model(const std::string& name) {
+  return sens_in_tree::model_ptr(name);
 }
 
 inline std::vector<Case> all_cases() {
-  using namespace sens::models;
   std::vector<Case> c;
   // The reference orbit (sens_test/reference_orbit.hpp), three and two periods.
-  c.push_back(
-      {"two_body", make_model<TwoBody>("two_body.hpp", "sens::models::TwoBody"), seed_state(), {}, 3 * seed_period()});
-  c.push_back({"two_body_j2",
-               make_model<TwoBodyJ2>("two_body_j2.hpp", "sens::models::TwoBodyJ2"),
-               seed_state(),
-               {},
-               2 * seed_period()});
+  c.push_back({"two_body", make_model("two_body"), seed_state(), {}, 3 * seed_period()});
+  c.push_back({"two_body_j2", make_model("two_body_j2"), seed_state(), {}, 2 * seed_period()});
   // An Earth-Moon L1 Lyapunov-like start, one nondimensional period.
-  c.push_back(
-      {"cr3bp", make_model<Cr3bp>("cr3bp.hpp", "sens::models::Cr3bp"), {0.8234, 0.0, 0.0, 0.0, 0.1263, 0.0}, {}, 2.7});
-  c.push_back({"orbit_raising",
-               make_model<OrbitRaising>("orbit_raising.hpp", "sens::models::OrbitRaising"),
-               {1.0, 0.0, 0.0, 1.0},
-               {0.3},
-               3.32});
+  c.push_back({"cr3bp", make_model("cr3bp"), {0.8234, 0.0, 0.0, 0.0, 0.1263, 0.0}, {}, 2.7});
+  c.push_back({"orbit_raising", make_model("orbit_raising"), {1.0, 0.0, 0.0, 1.0}, {0.3}, 3.32});
   constexpr double deg = 3.14159265358979323846 / 180.0;
   c.push_back({"shuttle_reentry",
-               make_model<ShuttleReentry>("shuttle_reentry.hpp", "sens::models::ShuttleReentry"),
+               make_model("shuttle_reentry"),
                {260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg},
                {17.0 * deg, -40.0 * deg},
                300.0});

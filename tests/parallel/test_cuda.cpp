@@ -17,8 +17,11 @@
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/integrator/methods.hpp>
+#include <sens/model_adapter.hpp>
+#include <sens_in_tree/in_tree.hpp>
 
 #include "cuda_cases.hpp"
+#include "sens_test/forwarding_dynamics.hpp"
 #include "sens_test/owned_backend.hpp"
 #include "sens_test/temp_dir.hpp"
 #include "sens_test/test_model.hpp"
@@ -64,7 +67,7 @@ TEST(CudaNvrtc, PopulateCacheWhenAsked) {
 
 TEST(CudaNvrtc, ACompileErrorShowsTheLog) {
   const std::string bad = "#include <sens/model.hpp>\nnamespace bad { struct M { this is not C++; }; }\n";
-  auto d = std::make_shared<sens::ModelDynamics<sens::models::TwoBody>>(bad, "bad::M");
+  auto d = std::make_shared<sens_test::ResourcedDynamics>(sens_in_tree::model_ptr("two_body"), bad, "bad::M");
   try {
     (void)sens::backends::cuda::compile_only(*d, 1, 90);
     FAIL() << "expected an NVRTC error";

@@ -1,4 +1,4 @@
-// The GPU batch of the `cuda` backend (issue 12, item 3): one whole trajectory per GPU thread.
+// The GPU batch of the `cuda` backend: one whole trajectory per GPU thread.
 //
 // Without a device (here and in CI): NVRTC compiles the batch kernel of every model for sm_90; the
 // kernel's worker (kernels/batch_kernel.hpp, the code each GPU thread runs) runs on the CPU over
@@ -24,6 +24,13 @@
 #include <sens/backends/cuda_batch.hpp>
 #include <sens/batch.hpp>
 #include <sens/integrator/methods.hpp>
+#include <sens/model_adapter.hpp>
+#include <sens/models/cr3bp.hpp>
+#include <sens/models/orbit_raising.hpp>
+#include <sens/models/shuttle_reentry.hpp>
+#include <sens/models/two_body.hpp>
+#include <sens/models/two_body_j2.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -31,6 +38,7 @@
 
 #include "batch_kernel.hpp"
 #include "cuda_cases.hpp"
+#include "sens_test/forwarding_dynamics.hpp"
 #include "sens_test/owned_backend.hpp"
 #include "sens_test/test_model.hpp"
 
@@ -339,7 +347,7 @@ TEST(CudaBatchHost, WhatTheGpuBatchTakes) {
   expect_refused(rows, "row 1 has other backend options");
   rows = base;
   rows[2].integrator.safety = 2.0;
-  expect_refused(rows, "row 2's integrator options are refused");
+  expect_refused(rows, "row 2: safety must be in the (0, 1] range, but a value of 2 was given");
   rows = base;
   rows[1].integrator.method = sens::Method::verner98;
   expect_refused(rows, "row 1 asks for method verner98, row 0 for rk87");
@@ -352,7 +360,7 @@ TEST(CudaBatchHost, WhatTheGpuBatchTakes) {
   p.tf = 1.0;
   const std::vector<sens::Problem> wide = {p};
   EXPECT_NE(batch::ineligible(nine, wide).find("dimension 9 is outside [1, 8]"), std::string::npos);
-  const sens::ModelDynamics<sens::models::TwoBody> no_source("", "");
+  const sens_test::ResourcedDynamics no_source(sens_in_tree::model_ptr("two_body"), "", "");
   EXPECT_NE(batch::ineligible(no_source, base).find("no device source"), std::string::npos);
 }
 

@@ -14,7 +14,7 @@
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/engine.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/model_adapter.hpp>
 #include <span>
 #include <stdexcept>
@@ -114,13 +114,14 @@ TEST(Parallel, HundredRevolutionsOfTheSeedOrbit) {
               << max_rel_diff(rp.stm, ref.stm) << " stt " << stt_diff(rp) << "; sequential: stm "
               << max_rel_diff(rs.stm, ref.stm) << " stt " << stt_diff(rs) << "; tree: stm "
               << max_rel_diff(rt.stm, ref.stm) << " stt " << stt_diff(rt) << "\n";
-    expect_same(rs, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, sequential, order " + std::to_string(order));
-    // The target is 1e-12. Against a quad-precision product of the same discrete map
-    // (bench/fold_accuracy.cpp) `dual` itself is 4.7e-12 off, the 16-step chunks 1.9e-12 and the
-    // plain fold 6.9e-12, so agreement between them is bounded by their own rounding: 6.2e-12 /
-    // 2.3e-12 (STM) and 4.1e-11 / 1.4e-11 (STT) measured. The balanced tree loses three more
-    // digits on this orbit (8e-9, 1e-6).
-    expect_same(rp, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, chunked, order " + std::to_string(order));
+    // Both are the same discrete map as `dual`, composed in another order: they differ by rounding,
+    // which every step commits anew, so the bound is validate's, 16 eps per step (14218 steps:
+    // 5.1e-11). Against a quad-precision product of the same map (bench/fold_accuracy.cpp) `dual`
+    // itself is a few 1e-12 off, so no tighter bound holds for all of them. The balanced tree
+    // loses three more digits on this orbit (8e-9, 1e-6).
+    const double rounding = 16.0 * 2.220446049250313e-16 * static_cast<double>(ref.steps);
+    expect_same(rs, ref, rounding, "100 revolutions, sequential, order " + std::to_string(order));
+    expect_same(rp, ref, rounding, "100 revolutions, chunked, order " + std::to_string(order));
     expect_same(rt, ref, order == 1 ? 2e-8 : 5e-6, "100 revolutions, tree, order " + std::to_string(order));
   }
 }
@@ -263,13 +264,13 @@ Mesh record(const Case& c, double tof, bool compensated = true, sens::Method met
     const double* p;
     void operator()(double t, const double* x, double* dx) const { d.rhs(t, x, u, p, dx); }
   } f{*c.dynamics, c.u.data(), params.data()};
-  sens::Rk87Workspace<double> ws(n);
+  sens::IntegratorWorkspace<double> ws(n);
   sens::IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-13;
   opt.compensated = compensated;
   opt.method = method;
   auto obs = [&](double t, double h, const double* x, const double*) { m.rec.push(t, h, x); };
-  const auto st = sens::rk87_integrate(f, n, n, 0.0, tof, m.xf.data(), opt, ws, obs);
+  const auto st = sens::integrate_adaptive(f, n, n, 0.0, tof, m.xf.data(), opt, ws, obs);
   EXPECT_EQ(st.status, sens::IntegrationStatus::success);
   return m;
 }

@@ -1,4 +1,4 @@
-// The `parallel` backend's limits (issue 15, item 11): memory bounded by the sub-trajectories in
+// The `parallel` backend's limits: memory bounded by the sub-trajectories in
 // flight, however slow the workers are against the state integration; and a failure -- of the
 // state integration, of a worker, or a cancellation through Problem::monitor -- stops the work at
 // once and surfaces its error, instead of computing every per-step map first.
@@ -11,7 +11,7 @@
 #include <sens/backends/dual.hpp>
 #include <sens/backends/parallel.hpp>
 #include <sens/engine.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/model_adapter.hpp>
 #include <stdexcept>
 #include <string>
@@ -143,9 +143,9 @@ TEST(ParallelLimits, AnIntegrationFailureSkipsTheQueuedMaps) {
       void operator()(double t, const double* x, double* dx) const { M::rhs<double>(t, x, nullptr, nullptr, dx); }
     } f;
     std::vector<double> x{1.0, 0.0};
-    sens::Rk87Workspace<double> ws(2);
+    sens::IntegratorWorkspace<double> ws(2);
     const auto p = oscillator(1e5, 1, {});
-    const auto st = sens::rk87_integrate(f, 2, 2, 0.0, p.tf, x.data(), p.integrator, ws);
+    const auto st = sens::integrate_adaptive(f, 2, 2, 0.0, p.tf, x.data(), p.integrator, ws);
     ASSERT_EQ(st.status, sens::IntegrationStatus::non_finite);
     steps = st.steps;
   }

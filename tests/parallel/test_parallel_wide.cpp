@@ -1,4 +1,4 @@
-// `parallel` beyond the scalar family's width (issue 11, item 4): state plus controls above
+// `parallel` beyond the scalar family's width: state plus controls above
 // SENS_MAX_WIDTH take the run-time-width path (per-step maps in blocks of derivative directions,
 // the generic compose_map). Checked on models made of two independent copies of a model, whose
 // maps are block-diagonal: each diagonal block must be the single model's result, the other
@@ -26,6 +26,7 @@ using namespace sens_test;
 // Two independent copies of the two-body problem about the same body: x = (r1, v1, r2, v2),
 // 12 states; p holds mu.
 struct TwoBodyPair {
+  static constexpr bool host_clones = false;  // a test model: no per-CPU copies (config.hpp)
   static constexpr const char* name = "two_body_pair";
   static constexpr const char* description = "two independent two-body problems (km, s)";
   static constexpr int state_dim = 12, control_dim = 0, param_count = 1;
@@ -41,6 +42,7 @@ struct TwoBodyPair {
 
 // Two copies of orbit raising, each with its own thrust angle: 8 states, 2 controls (w = 10).
 struct OrbitRaisingPair {
+  static constexpr bool host_clones = false;  // a test model: no per-CPU copies (config.hpp)
   static constexpr const char* name = "orbit_raising_pair";
   static constexpr const char* description = "two independent orbit-raising problems";
   static constexpr int state_dim = 8, control_dim = 2, param_count = 2;

@@ -9,6 +9,7 @@
 #include <sens/engine.hpp>
 #include <sens/model_adapter.hpp>
 #include <sens/models/two_body.hpp>
+#include <sens_in_tree/in_tree.hpp>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,7 @@ constexpr double pi = std::numbers::pi;
 constexpr double deg = pi / 180.0;
 
 inline const sens::Dynamics& two_body() {
-  static const sens::ModelDynamics<sens::models::TwoBody> d;
+  static const sens::Dynamics& d = sens_in_tree::model("two_body");
   return d;
 }
 

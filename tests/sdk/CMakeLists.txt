@@ -1,4 +1,4 @@
-# The installed SDK, tested from an install as a user outside the tree uses it (issue 11): the
+# The installed SDK, tested from an install as a user outside the tree uses it: the
 # package (find_package(sens), the plugin functions, the headers), the examples built against it,
 # the installed `sens` and a moved prefix. check_sdk.cmake says what it does; about 40 s on two
 # cores from a cold compiler cache (the drag model's plugin is most of it).

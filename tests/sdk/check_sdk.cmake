@@ -1,4 +1,4 @@
-# The installed SDK as a user outside the tree sees it (issue 11): install sens from the build tree
+# The installed SDK as a user outside the tree sees it: install sens from the build tree
 # into a prefix outside it, configure and build the examples (examples/drag_model,
 # examples/stm_program) and a backend (tests/sdk/rk4_backend) against that prefix with fresh CMake
 # runs, run them with the installed `sens`, then move the prefix and run it again. Every command

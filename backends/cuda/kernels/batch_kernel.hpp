@@ -1,4 +1,4 @@
-// sens backend `cuda`: the GPU batch (issue 12, item 3), one whole trajectory per GPU thread. The
+// sens backend `cuda`: the GPU batch, one whole trajectory per GPU thread. The
 // argument block, the layout of the rows and results, and the per-thread worker, in one NVRTC-safe
 // header (no standard header, every function SENS_HD) that three places compile:
 //   * NVRTC, inside the kernel sens_batch (batch.cuh, included as <sens/cuda/batch_kernel.hpp>);
@@ -31,8 +31,8 @@
 
 #include <sens/config.hpp>
 #include <sens/diff/seeds.hpp>
+#include <sens/integrator/erk.hpp>
 #include <sens/integrator/options.hpp>
-#include <sens/integrator/rk87_core.hpp>
 #include <sens/scalar/dual.hpp>
 #include <sens/scalar/hyper_dual.hpp>
 
@@ -86,11 +86,11 @@ struct BatchWorker {
     SENS_HD void operator()(double t, const S* x, S* dxdt) const { Model::template rhs<S>(t, x, u, p, dxdt); }
   };
 
-  S work[rk87::workspace_size<T>(N)];  // x0 is seeded into its last N scalars
-  S u[M > 0 ? M : 1];                  // the seeded controls
-  rk87::Integration<S> it;             // the trajectory in flight
-  IntegratorOptions opt;               // its options
-  const double* p = nullptr;           // its parameters (in the row)
+  S work[erk::workspace_size<T>(N)];  // x0 is seeded into its last N scalars
+  S u[M > 0 ? M : 1];                 // the seeded controls
+  erk::Integration<S> it;             // the trajectory in flight
+  IntegratorOptions opt;              // its options
+  const double* p = nullptr;          // its parameters (in the row)
 
   // Seeds row r and starts its integration; false when it ends at once (tf == t0, or a
   // non-finite f(t0, x0)).
@@ -99,12 +99,12 @@ struct BatchWorker {
     opt = a.options[r];
     p = row + W;
     const diff::Seeds seeds = diff::Seeds::all(W);
-    S* x0 = work + (rk87::workspace_size<T>(N) - N);
+    S* x0 = work + (erk::workspace_size<T>(N) - N);
     diff::seed(seeds, row, 0, N, x0);
     diff::seed(seeds, row + N, N, M, u);
     Rhs f{u, p};
-    return rk87::begin<T>(f, N, N, row[a.row_doubles - 2], row[a.row_doubles - 1], static_cast<const S*>(x0), opt, work,
-                          it);
+    return erk::begin<T>(f, N, N, row[a.row_doubles - 2], row[a.row_doubles - 1], static_cast<const S*>(x0), opt, work,
+                         it);
   }
 
   // Writes row r's final scalars (flat) and its statistics.
@@ -125,8 +125,8 @@ struct BatchWorker {
     for (;;) {
       if (running) {
         Rhs f{u, p};
-        rk87::NoObserver none;
-        running = rk87::attempt<T>(f, N, N, opt, it, none);
+        erk::NoObserver none;
+        running = erk::attempt<T>(f, N, N, opt, it, none);
         continue;
       }
       if (r >= 0) store(a, r);

@@ -6,7 +6,7 @@
 #include <sens/backend_support.hpp>
 #include <sens/backends/cuda_batch.hpp>
 #include <sens/diff/seeds.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/scalar_family.hpp>
 #include <stdexcept>
 #include <vector>
@@ -37,9 +37,9 @@ std::string ineligible(const Dynamics& d, std::span<const Problem> rows) {
                          to_string(first.integrator.method));
     if (p.params.size() != d.parameter_specs().size()) return fmt::format("row {}'s parameters are not resolved", i);
     try {
-      sens::detail::rk87_validate(n, n, p.t0, p.tf, p.integrator);
-    } catch (const std::invalid_argument&) {
-      return fmt::format("row {}'s integrator options are refused by the integrator", i);
+      check_integration(n, n, p.t0, p.tf, p.integrator);
+    } catch (const Error& e) {
+      return fmt::format("row {}: {}", i, e.what());
     }
   }
   return {};

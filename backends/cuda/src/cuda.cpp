@@ -77,7 +77,7 @@ class Backend final : public SensitivityBackend {
   bool run_batch(const Dynamics& d, std::span<const Problem> rows, std::vector<Result>& results) const override;
 };
 
-// The GPU batch (issue 12): when the rows are of a kind it takes (batch::ineligible) and a device
+// The GPU batch: when the rows are of a kind it takes (batch::ineligible) and a device
 // is there; otherwise false, and propagate_batch runs each row through run() on CPU threads (which
 // also reports what the GPU batch does not check itself, e.g. a missing device or bad integrator
 // options, with run()'s own messages).

@@ -7,7 +7,7 @@
 #include <sens/backends/stepwise_host.hpp>
 #include <sens/diff/seeds.hpp>
 #include <sens/error.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 
 SENS_BEGIN_NAMESPACE
 namespace stepwise {
@@ -47,10 +47,11 @@ bool HandOffRule::tail(double t0, double tf, double t_next, long recorded) const
   return tail_nsub > 0 && tail_nsub < nsub && fewer_steps_left_than(t0, tf, t_next, recorded, horizon);
 }
 
-long rhs_evaluations_per_step(int w, int order) {
+long rhs_evaluations_per_step(int w, int order, Method method) {
   const int blocks =
       w <= SENS_MAX_WIDTH ? 1 : (order == 2 ? diff::second_order_blocks(w) : diff::first_order_blocks(w));
-  return 13L * blocks;
+  const long stages = with_tableau(method, [](auto tab) { return static_cast<long>(decltype(tab)::stages); });
+  return stages * blocks;
 }
 
 namespace {
@@ -138,7 +139,7 @@ Result propagate_stepwise(std::string_view backend, const Dynamics& d, const Pro
     auto obs =
         monitored(p, [&rec](double tj, double hj, const double* xj, const double* xn) { return rec(tj, hj, xj, xn); });
     BoundRhs<double> f{d, p.u.data(), p.params.data()};
-    Rk87Workspace<double> ws(n);
+    IntegratorWorkspace<double> ws(n);
     stats = integrate_double(f, p.t0, p.tf, r.xf.data(), p.integrator, ws, obs);
     if (stats.status == IntegrationStatus::success) {
       const auto t_end = Clock::now();
@@ -160,7 +161,7 @@ Result propagate_stepwise(std::string_view backend, const Dynamics& d, const Pro
   r.steps = stats.steps;
   r.rejected_steps = stats.rejected_steps;
   // The per-step re-takes, in the derivative scalar.
-  r.rhs_evaluations = stats.rhs_evaluations + rhs_evaluations_per_step(w, p.order) * stats.steps;
+  r.rhs_evaluations = stats.rhs_evaluations + rhs_evaluations_per_step(w, p.order, p.integrator.method) * stats.steps;
   extract_result(n, r.m, p.order, map.data(), r);
   r.diagnostics.push_back(ex.describe(times));
   return r;

@@ -130,15 +130,15 @@ Result run_explicit(const Dynamics& d, const Problem& p) {
   OutputCollector<double, ExplicitRhs> collector(rhs, p.times, p.tf >= p.t0 ? 1.0 : -1.0, L.size(), out.data(),
                                                  p.integrator.method);
   collector.start(p.t0, y.data());
-  Rk87Workspace<double> ws(L.size());
+  IntegratorWorkspace<double> ws(L.size());
   IntegrationStats stats;
   if (p.record_mesh) {
     auto obs = monitored(
         p, BothObservers<MeshRecorder, OutputCollector<double, ExplicitRhs>>{{&r.mesh_t, &r.mesh_h}, collector});
-    stats = rk87_integrate(rhs, L.size(), L.n, p.t0, p.tf, y.data(), p.integrator, ws, obs);
+    stats = integrate_adaptive(rhs, L.size(), L.n, p.t0, p.tf, y.data(), p.integrator, ws, obs);
   } else {
-    auto obs = monitored(p, BothObservers<rk87::NoObserver, OutputCollector<double, ExplicitRhs>>{{}, collector});
-    stats = rk87_integrate(rhs, L.size(), L.n, p.t0, p.tf, y.data(), p.integrator, ws, obs);
+    auto obs = monitored(p, BothObservers<erk::NoObserver, OutputCollector<double, ExplicitRhs>>{{}, collector});
+    stats = integrate_adaptive(rhs, L.size(), L.n, p.t0, p.tf, y.data(), p.integrator, ws, obs);
   }
   if (stats.status != IntegrationStatus::success) {  // the partial result: state and derivatives at t_end
     r.status = stats.status;
@@ -165,10 +165,12 @@ class Backend final : public SensitivityBackend {
                             variational::description,
                             {0, 1, 2},
                             true,
-                            {{"rhs", "directional",
-                              "directional: Eq. 2-3 right-hand sides as one dual/hyper-dual evaluation seeded with "
-                              "(Phi, Psi) (the arithmetic of `dual` and `hyperdual`); explicit: form f_x, f_xx and "
-                              "contract (slower, independent check)"}},
+                            {{"rhs", "explicit",
+                              "explicit: Eq. 2-3 integrated in doubles, with f_z (and f_zz) formed at each "
+                              "evaluation and contracted with the STM (and STT): shares no derivative propagation "
+                              "with `dual`, `hyperdual`, `parallel` or `cuda`, the reference of `sens validate`; "
+                              "directional: the right-hand sides as one dual / hyper-dual evaluation seeded with "
+                              "(Phi, Psi), the arithmetic of `dual` and `hyperdual` (bit for bit, faster)"}},
                             true,
                             true}) {}
 

@@ -6,9 +6,8 @@
 
 #include <algorithm>
 #include <sens/dynamics.hpp>
-#include <sens/engine.hpp>
 #include <sens/error.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/problem.hpp>
 #include <string>
 #include <string_view>
@@ -68,7 +67,7 @@ struct Monitored {
   long steps = 0;
   template <class S>
   bool operator()(double tj, double hj, const S* x, const S* x_next) {
-    if (!rk87::detail::observe(inner, tj, hj, x, x_next, 0)) return false;
+    if (!erk::detail::observe(inner, tj, hj, x, x_next, 0)) return false;
     ++steps;
     return p.monitor == nullptr || steps % monitor_interval != 0 || p.monitor->progress(tj + hj, p.t0, p.tf, steps);
   }
@@ -90,22 +89,22 @@ struct MeshRecorder {
 };
 
 // Adaptive integration of the double state x (n = d.state_dim() values, in/out) from t0 to tf
-// through f = BoundRhs<double>: rk87_integrate(f, n, n, ...) with its argument checks and its
+// through f = BoundRhs<double>: integrate_adaptive(f, n, n, ...) with its argument checks and its
 // outcomes, by the model's compiled integration when its Dynamics has one
 // (Dynamics::integrate_compiled: the same bits, without an indirect call per stage), by the
-// generic driver over f otherwise. obs as for rk87_integrate (void or bool).
+// generic driver over f otherwise. obs as for integrate_adaptive (void or bool).
 template <class Observer>
 IntegrationStats integrate_double(const BoundRhs<double>& f, double t0, double tf, double* x,
-                                  const IntegratorOptions& opt, Rk87Workspace<double>& ws, Observer& obs) {
+                                  const IntegratorOptions& opt, IntegratorWorkspace<double>& ws, Observer& obs) {
   const int n = f.d.state_dim();
-  detail::rk87_validate(n, n, t0, tf, opt);
+  check_integration(n, n, t0, tf, opt);
   const StepObserver erased{[](void* ctx, double t, double h, const double* xj, const double* xn) {
-                              return rk87::detail::observe(*static_cast<Observer*>(ctx), t, h, xj, xn, 0);
+                              return erk::detail::observe(*static_cast<Observer*>(ctx), t, h, xj, xn, 0);
                             },
                             &obs};
   IntegrationStats stats;
   if (f.d.integrate_compiled(t0, tf, x, f.u, f.p, opt, erased, stats)) return stats;
-  return rk87_integrate(f, n, n, t0, tf, x, opt, ws, obs);
+  return integrate_adaptive(f, n, n, t0, tf, x, opt, ws, obs);
 }
 
 // Observes accepted steps and fills the states at the requested output times (Problem::times) of
@@ -131,7 +130,7 @@ struct OutputCollector {
         n(dim),
         out(outputs),
         method(m),
-        scratch(static_cast<std::size_t>(rk87::max_workspace_size(dim))) {}
+        scratch(static_cast<std::size_t>(erk::max_workspace_size(dim))) {}
 
   // Times equal to t0 are the initial state itself.
   void start(double t0, const S* x0) {
@@ -150,7 +149,7 @@ struct OutputCollector {
         f(tj, xj, k);
         with_tableau(method, [&](auto tab) {
           using T = decltype(tab);
-          rk87::stages<T>(f, n, tj, times[next] - tj, xj, target, k, k + T::stages * n);
+          erk::stages<T>(f, n, tj, times[next] - tj, xj, target, k, k + T::stages * n);
         });
       }
       ++next;
@@ -165,8 +164,8 @@ struct BothObservers {
   B& b;
   template <class S>
   bool operator()(double tj, double hj, const S* x, const S* x_next) {
-    const bool go_a = rk87::detail::observe(a, tj, hj, x, x_next, 0);
-    const bool go_b = rk87::detail::observe(b, tj, hj, x, x_next, 0);
+    const bool go_a = erk::detail::observe(a, tj, hj, x, x_next, 0);
+    const bool go_b = erk::detail::observe(b, tj, hj, x, x_next, 0);
     return go_a && go_b;
   }
 };
@@ -238,13 +237,13 @@ class PropagationMap {
 
  private:
   // The adaptive run: the double state of a BoundRhs<double> through integrate_double (the
-  // model's compiled integration), every other scalar through rk87_integrate.
+  // model's compiled integration), every other scalar through integrate_adaptive.
   template <class S, class F, class Observer>
-  IntegrationStats adaptive(F& f, S* xf, Rk87Workspace<S>& ws, Observer& obs) {
+  IntegrationStats adaptive(F& f, S* xf, IntegratorWorkspace<S>& ws, Observer& obs) {
     if constexpr (std::is_same_v<F, BoundRhs<double>>) {
       return integrate_double(f, m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
     } else {
-      return rk87_integrate(f, m_d.state_dim(), m_d.state_dim(), m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
+      return integrate_adaptive(f, m_d.state_dim(), m_d.state_dim(), m_p.t0, m_p.tf, xf, m_p.integrator, ws, obs);
     }
   }
 
@@ -260,19 +259,19 @@ class PropagationMap {
       return;
     }
     outputs.start(m_p.t0, z);
-    Rk87Workspace<S> ws(n);
+    IntegratorWorkspace<S> ws(n);
     IntegrationStats stats;
     if (m_mesh_t != nullptr) {
-      auto obs = monitored(m_p, BothObservers<rk87::NoObserver, OutputCollector<S, F>>{{}, outputs});
-      stats = rk87_integrate_on_mesh(f, n, m_mesh_t->data(), m_mesh_h->data(), static_cast<long>(m_mesh_t->size()), xf,
-                                     ws, obs, m_p.integrator.compensated, m_p.integrator.method);
+      auto obs = monitored(m_p, BothObservers<erk::NoObserver, OutputCollector<S, F>>{{}, outputs});
+      stats = integrate_on_mesh(f, n, m_mesh_t->data(), m_mesh_h->data(), static_cast<long>(m_mesh_t->size()), xf, ws,
+                                obs, m_p.integrator.compensated, m_p.integrator.method);
     } else if (m_p.record_mesh && !m_recorded) {
       auto obs =
           monitored(m_p, BothObservers<MeshRecorder, OutputCollector<S, F>>{{&m_r.mesh_t, &m_r.mesh_h}, outputs});
       stats = adaptive(f, xf, ws, obs);
       m_recorded = true;
     } else {
-      auto obs = monitored(m_p, BothObservers<rk87::NoObserver, OutputCollector<S, F>>{{}, outputs});
+      auto obs = monitored(m_p, BothObservers<erk::NoObserver, OutputCollector<S, F>>{{}, outputs});
       stats = adaptive(f, xf, ws, obs);
     }
     m_reached = std::min(m_reached, outputs.next);

@@ -1,4 +1,4 @@
-// sens: many propagations at once (issue 12): a span of problems in, the results in the same
+// sens: many propagations at once: a span of problems in, the results in the same
 // order out, over a pool of CPU threads or, for a backend that has one, its own batch method (the
 // `cuda` backend runs one trajectory per GPU thread).
 #pragma once

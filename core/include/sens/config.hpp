@@ -15,9 +15,8 @@
 #define SENS_HD
 #endif
 
-// SENS_HD_INLINE: SENS_HD inline, and always inlined by g++ / clang. For the per-element folds of
-// the integrator's stage combinations (rk87_core.hpp), which GCC's size heuristics otherwise
-// leave as a call per element, which then also keeps the loop around them from vectorising.
+// SENS_HD_INLINE: SENS_HD inline, and always inlined by g++ / clang: the per-element folds of the
+// stage combinations (integrator/stepper.hpp), which GCC's size heuristics would leave as calls.
 #if defined(__CUDACC__) || defined(__CUDACC_RTC__)
 #define SENS_HD_INLINE __host__ __device__ __forceinline__
 #elif defined(__GNUC__)
@@ -26,16 +25,10 @@
 #define SENS_HD_INLINE inline
 #endif
 
-// SENS_UNROLL: unroll the loop that follows completely (its trip count is a constant of at most
-// 64). For the component loops of Dual<N> (dual.hpp): unrolled before GCC's scalar replacement of
-// aggregates runs, a result such as dxdt[3] = k * x[0] goes straight into its destination;
-// rolled, it was assembled in a stack temporary by stores of mixed widths and copied out with wide
-// loads, each waiting on a failed store forward (most of the samples of a Dual<6> rhs). Measured
-// (docs/integrator.md): dual and variational STM runs 0.69-0.72x the time. The operations and
-// their order do not change. In hyper_dual.hpp only on the loops over rows and over the gradient:
-// each row of the packed Hessian is then a loop of constant length that is vectorised without
-// run-time trip counts (unrolled too, the rows are scalar code). GCC: `GCC unroll`; Clang, nvcc's
-// device pass and NVRTC: `unroll`; nvcc's host pass and other compilers: nothing.
+// SENS_UNROLL: unroll the loop that follows completely (a constant trip count of at most 64); the
+// operations and their order do not change. For the component loops of Dual<N> and the row loops
+// of HyperDual<N>: unrolled, each result goes straight into its destination instead of a stack
+// temporary (docs/integrators.md has the measurements).
 #if defined(__CUDACC_RTC__) || defined(__CUDA_ARCH__)
 #define SENS_UNROLL _Pragma("unroll")
 #elif defined(__CUDACC__)
@@ -48,17 +41,15 @@
 #define SENS_UNROLL
 #endif
 
-// SENS_HOST_CLONES: function multiversioning (GCC / Clang `target_clones`) on the few host
-// functions where an STM or STT propagation spends its time: the stage loops over the flat double
-// arrays of the derivative scalars (rk87_core.hpp, *_flat) and a model's rhs in a derivative
-// scalar (model_adapter.hpp). Each is compiled for AVX-512F, AVX2 and the baseline x86-64, and the
-// dynamic loader picks the copy for the CPU it runs on (an ifunc), so the default, portable build
-// runs the vector width of the machine. The copies do the same IEEE operations in the same order
-// (no contraction: -ffp-contract=off; no reassociation without fast-math), so the results are the
-// same bits on every CPU; tests/backends/test_cpu_dispatch.cpp checks propagations against digests
-// from a build without the copies. On where the build defines SENS_CPU_DISPATCH (the CMake option
-// of that name, on by default where the compiler supports it); off under CUDA compilers and where
-// the build targets AVX2 or more already (SENS_NATIVE).
+// SENS_HOST_CLONES: function multiversioning (GCC / Clang `target_clones`) on the host functions
+// where an STM or STT propagation spends its time: the stage loops over the flat arrays of the
+// derivative scalars (integrator/stepper.hpp) and a model's rhs in a derivative scalar
+// (model_adapter.hpp). Each is compiled for AVX-512F, AVX2 and baseline x86-64, and the dynamic
+// loader picks the copy for the CPU (an ifunc). The copies do the same IEEE operations in the same
+// order (-ffp-contract=off, no fast-math), so the results are the same bits on every CPU
+// (tests/backends/test_cpu_dispatch.cpp compares them with a build without the copies). Defined
+// where the build defines SENS_CPU_DISPATCH (the CMake option); off under CUDA compilers and
+// where the build targets AVX2 already (SENS_NATIVE).
 #if defined(SENS_CPU_DISPATCH) && !defined(__CUDACC__) && !defined(__CUDACC_RTC__) && !defined(__AVX2__)
 #define SENS_HOST_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 // The same, with every call inside the function inlined into each copy (GCC does not inline a

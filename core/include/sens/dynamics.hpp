@@ -76,10 +76,10 @@ class Dynamics {
   // tf with the controls u and the parameters p of rhs(), compiled where the model is: the
   // integrator of rk87_core.hpp (the method of opt) instantiated for the model's dimension with
   // its rhs inlined, so no indirect call per stage. The same IEEE operations in the same order as
-  // rk87_integrate over rhs(), hence the same steps, the same bits and the same stats. Returns
+  // integrate_adaptive over rhs(), hence the same steps, the same bits and the same stats. Returns
   // false, touching nothing, when this Dynamics has none (the default: a Dynamics written by hand
   // gets the generic driver); true with the outcome in stats otherwise. The caller has checked the
-  // arguments (rk87_integrate's checks; backend_support.hpp, integrate_double). Exceptions from
+  // arguments (integrate_adaptive's checks; backend_support.hpp, integrate_double). Exceptions from
   // the observer pass through.
   [[nodiscard]] virtual bool integrate_compiled(double t0, double tf, double* x, const double* u, const double* p,
                                                 const IntegratorOptions& opt, StepObserver obs,

@@ -22,7 +22,4 @@ void validate(const Dynamics& dynamics, const SensitivityBackend& backend, const
 // Safe to call from several threads at once with one dynamics and one backend object.
 [[nodiscard]] Result propagate(const Dynamics& dynamics, const SensitivityBackend& backend, const Problem& problem);
 
-// Integration failures as words, e.g. "step-size underflow at t = 1.2345 s".
-[[nodiscard]] std::string describe_failure(const IntegrationStats& stats, double t0, double tf);
-
 SENS_END_NAMESPACE

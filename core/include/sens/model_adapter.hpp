@@ -17,8 +17,8 @@
 #include <array>
 #include <concepts>
 #include <sens/dynamics.hpp>
+#include <sens/integrator/erk.hpp>
 #include <sens/integrator/methods.hpp>
-#include <sens/integrator/rk87_core.hpp>
 #include <span>
 #include <string>
 #include <string_view>
@@ -114,18 +114,37 @@ struct ModelTraits {
 // The model's rhs in a derivative scalar, where an STM or STT run spends much of its time: one
 // copy per instruction set with the model's code and the scalar arithmetic inlined into each
 // (SENS_HOST_CLONES_FLAT, config.hpp), like the integrator's stage loops, so that dual and
-// hyper-dual arithmetic runs at the machine's vector width. The double rhs is called directly.
-// P is double or the scalar S.
+// hyper-dual arithmetic runs at the machine's vector width. Only the widths a full sensitivity run
+// of the model uses get the copies: Dual<W> and HyperDual<W> with W >= min(n + m, SENS_MAX_WIDTH),
+// i.e. the states and controls (plus parameters in `wrt`), or a block of SENS_MAX_WIDTH of them.
+// The narrower widths (the remainder block of a wide model), the complex step and HyperPair are
+// called directly, like the double rhs: the copies triple the compile time of a model, and a
+// model that sets `static constexpr bool host_clones = false;` has none. P is double or S.
+template <class M, class S>
+constexpr bool clone_model_rhs() {
+  if constexpr (requires { M::host_clones; }) {
+    if constexpr (!M::host_clones) return false;
+  }
+  constexpr int n = [] {
+    if constexpr (ModelHasStateDim<M>)
+      return static_cast<int>(M::state_dim);
+    else
+      return 1;
+  }();
+  constexpr int width = ScalarTraits<S>::width, nm = n + ModelTraits<M>::control_dim();
+  constexpr bool family = !std::is_same_v<S, double> && !std::is_same_v<S, HyperPair> && width > 0;
+  return family && width >= (nm < SENS_MAX_WIDTH ? nm : SENS_MAX_WIDTH);
+}
 template <class M, class S, class P>
 SENS_HOST_CLONES_FLAT void model_rhs_cloned(double t, const S* x, const S* u, const P* p, S* dxdt) {
   M::template rhs<S>(t, x, u, p, dxdt);
 }
 template <class M, class S, class P>
 inline void model_rhs(double t, const S* x, const S* u, const P* p, S* dxdt) {
-  if constexpr (std::is_same_v<S, double>)
-    M::template rhs<S>(t, x, u, p, dxdt);
-  else
+  if constexpr (clone_model_rhs<M, S>())
     model_rhs_cloned<M, S, P>(t, x, u, p, dxdt);
+  else
+    M::template rhs<S>(t, x, u, p, dxdt);
 }
 
 // The model's double rhs with u and p bound, and the type-erased observer, as the integrator of
@@ -144,7 +163,7 @@ struct ErasedObserver {
   }
 };
 
-// Dynamics::integrate_compiled of ModelDynamics<M>: rk87::integrate of the method of opt for
+// Dynamics::integrate_compiled of ModelDynamics<M>: erk::integrate of the method of opt for
 // M::state_dim components, flattened (SENS_HOST_FLATTEN) so that the stages, the model's rhs,
 // the error norm and the controller are one function with the dimension a constant. The same
 // template as every other path, hence the same operations in the same order.
@@ -157,13 +176,13 @@ SENS_HOST_FLATTEN IntegrationStats compiled_state_integration(double t0, double 
   ErasedObserver o{obs};
   return with_tableau(opt.method, [&](auto tab) {
     using T = decltype(tab);
-    constexpr long size = rk87::workspace_size<T>(n);
+    constexpr long size = erk::workspace_size<T>(n);
     if constexpr (size <= 1024) {  // on the stack up to 8 KiB
       double work[size];
-      return rk87::integrate<T>(f, n, n, t0, tf, x, opt, work, o);
+      return erk::integrate<T>(f, n, n, t0, tf, x, opt, work, o);
     } else {
       std::vector<double> work(static_cast<std::size_t>(size));
-      return rk87::integrate<T>(f, n, n, t0, tf, x, opt, work.data(), o);
+      return erk::integrate<T>(f, n, n, t0, tf, x, opt, work.data(), o);
     }
   });
 }

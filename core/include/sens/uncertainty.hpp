@@ -1,4 +1,4 @@
-// sens: mapping a Gaussian initial state through a propagation (issue 12, item 4) with the
+// sens: mapping a Gaussian initial state through a propagation with the
 // state-transition expansion of first order (the STM) and second order (the STM and the STT), and
 // checking it against a Monte Carlo batch.
 //

@@ -19,6 +19,7 @@
 // for a controlled model fails there instead of passing unnoticed.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <sens/backend.hpp>
@@ -27,6 +28,7 @@
 #include <sens/problem.hpp>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 SENS_BEGIN_NAMESPACE
@@ -78,6 +80,10 @@ struct BackendValidation {
   std::vector<Quantity> compared;
   std::vector<Quantity> beyond_tolerance;  // exact backends only: what made it a mismatch
   std::string message;                     // why it is unavailable or failed
+  // How its derivatives are computed, for the in-tree backends (derivative_lineage); two exact
+  // backends of one lineage run the same derivative arithmetic, so their agreement is by
+  // construction and proves nothing about that shared code. Empty for a backend sens does not know.
+  std::string lineage;
   // Whether this row lets the report pass: ok, reference, approximation, and unavailable with
   // skip_unavailable.
   bool pass = false;
@@ -90,9 +96,19 @@ struct ValidationReport {
   double rounding_bound = 0.0;           // rounding_per_step * eps * the reference's steps (0: not used)
   double limit = 0.0;                    // what exact backends were checked against: max(tolerance, rounding_bound)
   std::optional<std::size_t> reference;  // index into backends; empty when none ran
+  // Why the reference is worth comparing with: its lineage, and the exact backends that share it
+  // (their agreement with it is by construction) or that none does.
+  std::string reference_note;
   std::vector<BackendValidation> backends;
   bool pass = false;  // every row passes and there is a reference
 };
+
+// The lineage of an in-tree backend with its options (BackendValidation::lineage): "explicit
+// variational equations" (variational, rhs=explicit, the default), "forward-mode propagation"
+// (dual, hyperdual, variational rhs=directional), "composed per-step maps" (parallel, cuda),
+// "finite differences", "complex step"; empty for any other backend.
+[[nodiscard]] std::string derivative_lineage(std::string_view backend,
+                                             const std::map<std::string, std::string>& options);
 
 // Runs and compares the backends (in this order; they may repeat) on `problem` (order 1 or 2).
 // problem.options are routed: KEY=VALUE goes to every backend that declares option KEY,

@@ -16,7 +16,7 @@
 
 #include <sens/config.hpp>
 #include <sens/dynamics.hpp>
-#include <sens/integrator/rk87.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <sens/ocp/lgr.hpp>
 #include <sens/ocp/problem.hpp>
 #include <string>

@@ -1,4 +1,4 @@
-// sens backend `cuda`: the host side of the GPU batch (SensitivityBackend::run_batch, issue 12),
+// sens backend `cuda`: the host side of the GPU batch (SensitivityBackend::run_batch),
 // everything that needs no device: which batches the GPU takes, how they are cut into chunks, the
 // rows as the kernel reads them, and the Results from what it writes. No CUDA type here; the
 // device part is in src/batch_run.cpp, the kernel in kernels/batch_kernel.hpp and batch.cuh.

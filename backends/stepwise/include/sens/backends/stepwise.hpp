@@ -17,7 +17,7 @@
 // the same arithmetic as taking that step on dual / hyper-dual numbers: both compute each stage
 // combination y = x + h sum_q w_q k_q component by component, in the same order, and the
 // derivative parts of the model's rhs at (x, Phi, Psi) are f_x Phi and f_x Psi + f_xx[Phi, Phi].
-// So the step is taken with the integrator's own stage arithmetic (rk87::step_increment, the
+// So the step is taken with the integrator's own stage arithmetic (erk::step_increment, the
 // source the host driver runs), and
 //
 //   * the value parts reproduce the CPU's state step bit for bit (IEEE double, no FMA
@@ -35,7 +35,7 @@
 
 #include <sens/config.hpp>
 #include <sens/diff/seeds.hpp>
-#include <sens/integrator/rk87_core.hpp>
+#include <sens/integrator/erk.hpp>
 #include <sens/scalar/dual.hpp>
 #include <sens/scalar/hyper_dual.hpp>
 #include <sens/sensitivity/compose.hpp>
@@ -73,7 +73,7 @@ SENS_HD inline void seeded_step(F& f, const diff::Seeds& seeds, int n, int w, do
   diff::seed(seeds, x, 0, n, s.xs);
   diff::seed(seeds, u, n, w - n, s.us);
   BoundControls<F, S> g{f, s.us};
-  rk87::step_increment<T>(g, n, t, h, static_cast<const S*>(s.xs), s.dx, s.k, s.y);
+  erk::step_increment<T>(g, n, t, h, static_cast<const S*>(s.xs), s.dx, s.k, s.y);
 }
 
 }  // namespace detail

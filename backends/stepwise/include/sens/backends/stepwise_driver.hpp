@@ -2,7 +2,7 @@
 // the backends `parallel` (CPU threads) and `cuda` (CUDA streams). Host only.
 //
 // The driver owns what does not depend on where the per-step maps are computed:
-//   * the state integration on the calling thread (rk87_integrate<double>, step control on the
+//   * the state integration on the calling thread (integrate_adaptive<double>, step control on the
 //     state alone, so the mesh is that of `variational` and `dual`), with an observer that writes
 //     each accepted step's record (t_j, h_j, x_j) into the executor's buffer;
 //   * the hand-off rule: a sub-trajectory of `nsub` records goes to the executor and the
@@ -22,6 +22,7 @@
 #include <exception>
 #include <sens/backend.hpp>
 #include <sens/dynamics.hpp>
+#include <sens/integrator/options.hpp>
 #include <sens/problem.hpp>
 #include <string>
 #include <string_view>
@@ -112,9 +113,10 @@ class StepExecutor {
   [[nodiscard]] virtual std::string describe(const DriverTimes& times) const = 0;
 };
 
-// Evaluations of the model's rhs in a derivative scalar per re-taken step: 13 stages per block
-// of derivative directions (sens/diff/seeds.hpp; one block up to SENS_MAX_WIDTH).
-[[nodiscard]] long rhs_evaluations_per_step(int w, int order);
+// Evaluations of the model's rhs in a derivative scalar per re-taken step: the method's stages (13
+// for RK8(7)13M, 16 for Verner 9(8)) per block of derivative directions (sens/diff/seeds.hpp; one
+// block up to SENS_MAX_WIDTH).
+[[nodiscard]] long rhs_evaluations_per_step(int w, int order, Method method);
 
 // The propagation of `problem` (order 1 or 2) with the per-step maps computed by `executor`.
 // Throws Error(integration) / Error(cancelled) when the state integration fails or is stopped,

@@ -1,6 +1,7 @@
-// Tests of the RK8(7)13M tableau and integrator: order conditions, observed convergence order,
-// the embedded error estimate, the adaptive driver on Kepler orbits, mesh replay, scalar-type
-// independence of the mesh (complex step) and every failure status.
+// Tests of the embedded Runge-Kutta integrator with the RK8(7)13M tableau (its default): the
+// tableau's order conditions, its observed convergence order and embedded error estimate (suite
+// Rk87), and the adaptive driver (suite ErkDriver): Kepler orbits, mesh replay, scalar-type
+// independence of the mesh (complex step), the argument rule and every failure status.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +10,8 @@
 #include <iostream>
 #include <limits>
 #include <numbers>
-#include <sens/integrator/rk87.hpp>
+#include <sens/error.hpp>
+#include <sens/integrator/integrate.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -25,8 +27,8 @@ using sens_test::max_abs_diff;  // NaN if either state is not finite
 using sens::IntegrationStats;
 using sens::IntegrationStatus;
 using sens::IntegratorOptions;
+using sens::IntegratorWorkspace;
 using sens::Rk87Tableau;
-using sens::Rk87Workspace;
 using cplx = std::complex<double>;
 using sens_test::kepler_state;
 using sens_test::TwoBody;
@@ -49,7 +51,7 @@ const double kInclined[6] = {1.0, 0.1, 0.05, -0.05, 1.1, 0.2};
 struct InclinedStart {
   TwoBody f;
   double x[6];
-  Rk87Workspace<double> ws;
+  IntegratorWorkspace<double> ws;
   InclinedStart() { std::copy(kInclined, kInclined + 6, x); }
 };
 
@@ -61,8 +63,8 @@ std::vector<double> solve_uniform(Rhs& f, int n, double t0, double len, int N, s
     t[j] = t0 + len * j / N;
     h[j] = len / N;
   }
-  Rk87Workspace<double> ws(n);
-  const IntegrationStats st = sens::rk87_integrate_on_mesh(f, n, t.data(), h.data(), N, x.data(), ws);
+  IntegratorWorkspace<double> ws(n);
+  const IntegrationStats st = sens::integrate_on_mesh(f, n, t.data(), h.data(), N, x.data(), ws);
   EXPECT_EQ(st.status, IntegrationStatus::success);
   EXPECT_EQ(st.steps, N);
   return x;
@@ -178,13 +180,13 @@ TEST(Rk87, EmbeddedEstimateScalesAsH8) {
   IntegratorOptions opt;
   opt.rtol = 0.0;
   opt.atol = 1.0;
-  Rk87Workspace<double> ws(6);
+  IntegratorWorkspace<double> ws(6);
   double x0[6], x1[6];
   kepler_state(0.5, 0.0, x0);  // periapsis of an e = 0.5 orbit
   // Estimates 2.4e-10, 9.0e-13, 3.6e-15 here; their rounding noise is about 1e-17.
   double est[3];
   const double h[3] = {0.08, 0.04, 0.02};
-  for (int i = 0; i < 3; ++i) ASSERT_TRUE(sens::rk87_step(f, 6, 0.0, h[i], x0, x1, 6, opt, &est[i], ws));
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(sens::do_step(f, 6, 0.0, h[i], x0, x1, 6, opt, &est[i], ws));
   EXPECT_GT(est[2], 1e-15);
   EXPECT_GT(est[0] / est[1], 200.0);
   EXPECT_LT(est[0] / est[1], 320.0);
@@ -195,22 +197,22 @@ TEST(Rk87, EmbeddedEstimateScalesAsH8) {
   // factor O(h) (0.18 at h = 0.04).
   double xr[6];
   kepler_state(0.5, h[1], xr);
-  ASSERT_TRUE(sens::rk87_step(f, 6, 0.0, h[1], x0, x1, 6, opt, &est[1], ws));
+  ASSERT_TRUE(sens::do_step(f, 6, 0.0, h[1], x0, x1, 6, opt, &est[1], ws));
   EXPECT_LT(max_abs_diff(x1, xr), 0.5 * est[1]);
 }
 
 // ---------------------------------------------------------------------------------------------
 // Adaptive driver.
 
-TEST(Rk87, AdaptiveKeplerTenRevolutions) {
+TEST(ErkDriver, AdaptiveKeplerTenRevolutions) {
   TwoBody f;
   for (double e : {0.0, 0.5, 0.9}) {
     double x[6], ref[6];
     kepler_state(e, 0.0, x);
     const double e0 = kepler_energy(x);
-    Rk87Workspace<double> ws;
+    IntegratorWorkspace<double> ws;
     const double tf = 20.0 * pi;
-    const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 0.0, tf, x, IntegratorOptions{}, ws);
+    const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, 0.0, tf, x, IntegratorOptions{}, ws);
     ASSERT_EQ(st.status, IntegrationStatus::success) << "e = " << e;
     EXPECT_EQ(st.t_end, tf);
     kepler_state(e, tf, ref);
@@ -224,13 +226,13 @@ TEST(Rk87, AdaptiveKeplerTenRevolutions) {
   }
 }
 
-TEST(Rk87, BackwardIntegrationReturnsToStart) {
+TEST(ErkDriver, BackwardIntegrationReturnsToStart) {
   InclinedStart start;
   auto& [f, x, ws] = start;
-  const IntegrationStats fw = sens::rk87_integrate(f, 6, 6, 0.0, 30.0, x, IntegratorOptions{}, ws);
+  const IntegrationStats fw = sens::integrate_adaptive(f, 6, 6, 0.0, 30.0, x, IntegratorOptions{}, ws);
   ASSERT_EQ(fw.status, IntegrationStatus::success);
   MeshRecorder rec;
-  const IntegrationStats bw = sens::rk87_integrate(f, 6, 6, 30.0, 0.0, x, IntegratorOptions{}, ws, rec);
+  const IntegrationStats bw = sens::integrate_adaptive(f, 6, 6, 30.0, 0.0, x, IntegratorOptions{}, ws, rec);
   ASSERT_EQ(bw.status, IntegrationStatus::success);
   EXPECT_EQ(bw.t_end, 0.0);
   EXPECT_LT(bw.last_step, 0.0);
@@ -238,12 +240,12 @@ TEST(Rk87, BackwardIntegrationReturnsToStart) {
   EXPECT_TRUE(sens_test::near_rel_lt("x", x, kInclined, 1e-11));
 }
 
-TEST(Rk87, ZeroLengthIntervalIsNoOp) {
+TEST(ErkDriver, ZeroLengthIntervalIsNoOp) {
   InclinedStart start;
   auto& [f, x, ws] = start;
   int calls = 0;
-  const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 1.5, 1.5, x, IntegratorOptions{}, ws,
-                                                   [&](double, double, const double*, const double*) { ++calls; });
+  const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, 1.5, 1.5, x, IntegratorOptions{}, ws,
+                                                       [&](double, double, const double*, const double*) { ++calls; });
   EXPECT_EQ(st.status, IntegrationStatus::success);
   EXPECT_EQ(st.steps, 0);
   EXPECT_EQ(st.rejected_steps, 0);
@@ -253,25 +255,25 @@ TEST(Rk87, ZeroLengthIntervalIsNoOp) {
   for (int i = 0; i < 6; ++i) EXPECT_EQ(x[i], kInclined[i]);
 }
 
-TEST(Rk87, ComplexStepTakesSameStepsAndSameRealPart) {
+TEST(ErkDriver, ComplexStepTakesSameStepsAndSameRealPart) {
   TwoBody f;
   const double tf = 25.0;
   double xd[6];
   std::copy(kInclined, kInclined + 6, xd);
-  Rk87Workspace<double> wsd;
+  IntegratorWorkspace<double> wsd;
   MeshRecorder rec;
-  const IntegrationStats sd = sens::rk87_integrate(f, 6, 6, 0.0, tf, xd, IntegratorOptions{}, wsd, rec);
+  const IntegrationStats sd = sens::integrate_adaptive(f, 6, 6, 0.0, tf, xd, IntegratorOptions{}, wsd, rec);
   ASSERT_EQ(sd.status, IntegrationStatus::success);
 
   const double hc = 1e-20;  // complex step on x0[1]
   cplx xc[6];
   for (int i = 0; i < 6; ++i) xc[i] = kInclined[i];
   xc[1] += cplx(0.0, hc);
-  Rk87Workspace<cplx> wsc;
+  IntegratorWorkspace<cplx> wsc;
   std::vector<double> tc;
   const IntegrationStats sc =
-      sens::rk87_integrate(f, 6, 6, 0.0, tf, xc, IntegratorOptions{}, wsc,
-                           [&](double tj, double, const cplx*, const cplx*) { tc.push_back(tj); });
+      sens::integrate_adaptive(f, 6, 6, 0.0, tf, xc, IntegratorOptions{}, wsc,
+                               [&](double tj, double, const cplx*, const cplx*) { tc.push_back(tj); });
   ASSERT_EQ(sc.status, IntegrationStatus::success);
   EXPECT_EQ(sc.steps, sd.steps);
   EXPECT_EQ(sc.rejected_steps, sd.rejected_steps);
@@ -285,15 +287,15 @@ TEST(Rk87, ComplexStepTakesSameStepsAndSameRealPart) {
   std::vector<double> xp(kInclined, kInclined + 6), xm(kInclined, kInclined + 6);
   xp[1] += dx;
   xm[1] -= dx;
-  sens::rk87_integrate_on_mesh(f, 6, rec.t.data(), rec.h.data(), static_cast<long>(rec.t.size()), xp.data(), wsd);
-  sens::rk87_integrate_on_mesh(f, 6, rec.t.data(), rec.h.data(), static_cast<long>(rec.t.size()), xm.data(), wsd);
+  sens::integrate_on_mesh(f, 6, rec.t.data(), rec.h.data(), static_cast<long>(rec.t.size()), xp.data(), wsd);
+  sens::integrate_on_mesh(f, 6, rec.t.data(), rec.h.data(), static_cast<long>(rec.t.size()), xm.data(), wsd);
   for (int i = 0; i < 6; ++i) {
     const double cs = xc[i].imag() / hc, cd = (xp[i] - xm[i]) / (2 * dx);
     EXPECT_NEAR(cs, cd, 1e-6 * (1.0 + std::fabs(cs))) << i;
   }
 }
 
-TEST(Rk87, DualRunTakesSameStepsAndGivesTheStm) {
+TEST(ErkDriver, DualRunTakesSameStepsAndGivesTheStm) {
   // State + STM through Dual<6> seeded with the identity. Step control sees the value parts only,
   // so the mesh and the values are those of the double run, bit for bit.
   using D6 = sens::Dual<6>;
@@ -301,14 +303,14 @@ TEST(Rk87, DualRunTakesSameStepsAndGivesTheStm) {
   const double tf = 25.0;
   double xd[6];
   std::copy(kInclined, kInclined + 6, xd);
-  Rk87Workspace<double> wsd;
-  const IntegrationStats sd = sens::rk87_integrate(f, 6, 6, 0.0, tf, xd, IntegratorOptions{}, wsd);
+  IntegratorWorkspace<double> wsd;
+  const IntegrationStats sd = sens::integrate_adaptive(f, 6, 6, 0.0, tf, xd, IntegratorOptions{}, wsd);
   ASSERT_EQ(sd.status, IntegrationStatus::success);
 
   D6 x[6];
   for (int j = 0; j < 6; ++j) x[j] = D6::variable(kInclined[j], j);
-  Rk87Workspace<D6> ws;
-  const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 0.0, tf, x, IntegratorOptions{}, ws);
+  IntegratorWorkspace<D6> ws;
+  const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, 0.0, tf, x, IntegratorOptions{}, ws);
   ASSERT_EQ(st.status, IntegrationStatus::success);
   EXPECT_EQ(st.steps, sd.steps);
   EXPECT_EQ(st.rejected_steps, sd.rejected_steps);
@@ -319,8 +321,9 @@ TEST(Rk87, DualRunTakesSameStepsAndGivesTheStm) {
   cplx xc[6];
   for (int i = 0; i < 6; ++i) xc[i] = kInclined[i];
   xc[1] += cplx(0.0, 1e-20);
-  Rk87Workspace<cplx> wsc;
-  ASSERT_EQ(sens::rk87_integrate(f, 6, 6, 0.0, tf, xc, IntegratorOptions{}, wsc).status, IntegrationStatus::success);
+  IntegratorWorkspace<cplx> wsc;
+  ASSERT_EQ(sens::integrate_adaptive(f, 6, 6, 0.0, tf, xc, IntegratorOptions{}, wsc).status,
+            IntegrationStatus::success);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(x[i].d[1], xc[i].imag() / 1e-20, 1e-12 * (1.0 + std::fabs(x[i].d[1]))) << i;
 
   // The two-body flow is symplectic: det(STM) = 1.
@@ -345,25 +348,25 @@ TEST(Rk87, DualRunTakesSameStepsAndGivesTheStm) {
   EXPECT_NEAR(det, 1.0, 1e-11);  // 1.8e-13 measured
 }
 
-TEST(Rk87, ObserverSeesContiguousMesh) {
+TEST(ErkDriver, ObserverSeesContiguousMesh) {
   InclinedStart start;
   auto& [f, x, ws] = start;
   const double t0 = 0.25, tf = 17.0;
   std::vector<double> t, h;
   std::vector<double> prev_end(6);
   bool states_chain = true;
-  const IntegrationStats st = sens::rk87_integrate(f, 6, 6, t0, tf, x, IntegratorOptions{}, ws,
-                                                   [&](double tj, double hj, const double* xj, const double* xj1) {
-                                                     if (!t.empty())
-                                                       for (int i = 0; i < 6; ++i)
-                                                         states_chain = states_chain && xj[i] == prev_end[i];
-                                                     else
-                                                       for (int i = 0; i < 6; ++i)
-                                                         states_chain = states_chain && xj[i] == kInclined[i];
-                                                     std::copy(xj1, xj1 + 6, prev_end.begin());
-                                                     t.push_back(tj);
-                                                     h.push_back(hj);
-                                                   });
+  const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, t0, tf, x, IntegratorOptions{}, ws,
+                                                       [&](double tj, double hj, const double* xj, const double* xj1) {
+                                                         if (!t.empty())
+                                                           for (int i = 0; i < 6; ++i)
+                                                             states_chain = states_chain && xj[i] == prev_end[i];
+                                                         else
+                                                           for (int i = 0; i < 6; ++i)
+                                                             states_chain = states_chain && xj[i] == kInclined[i];
+                                                         std::copy(xj1, xj1 + 6, prev_end.begin());
+                                                         t.push_back(tj);
+                                                         h.push_back(hj);
+                                                       });
   ASSERT_EQ(st.status, IntegrationStatus::success);
   ASSERT_EQ(static_cast<long>(t.size()), st.steps);
   EXPECT_TRUE(states_chain);
@@ -377,25 +380,25 @@ TEST(Rk87, ObserverSeesContiguousMesh) {
   for (int i = 0; i < 6; ++i) EXPECT_EQ(x[i], prev_end[i]);
 }
 
-TEST(Rk87, ReplayOnMeshIsBitForBit) {
+TEST(ErkDriver, ReplayOnMeshIsBitForBit) {
   InclinedStart start;
   auto& [f, x, ws] = start;
   MeshRecorder rec;
   IntegratorOptions opt;
   opt.rtol = opt.atol = 1e-12;
-  const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 0.0, 40.0, x, opt, ws, rec);
+  const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, 0.0, 40.0, x, opt, ws, rec);
   ASSERT_EQ(st.status, IntegrationStatus::success);
   double y[6];
   std::copy(kInclined, kInclined + 6, y);
   const IntegrationStats rp =
-      sens::rk87_integrate_on_mesh(f, 6, rec.t.data(), rec.h.data(), static_cast<long>(rec.t.size()), y, ws);
+      sens::integrate_on_mesh(f, 6, rec.t.data(), rec.h.data(), static_cast<long>(rec.t.size()), y, ws);
   EXPECT_EQ(rp.status, IntegrationStatus::success);
   EXPECT_EQ(rp.steps, st.steps);
   EXPECT_EQ(rp.t_end, 40.0);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(y[i], x[i]) << i;
 }
 
-// Issue 14, item 2: the compensated update. On x' = lambda x with small steps (h lambda = 1e-3)
+// The compensated update. On x' = lambda x with small steps (h lambda = 1e-3)
 // the stages round at eps |h lambda| and the update x + dx at eps |x|; without compensation that
 // last rounding accumulates over the 20000 steps (systematically, the increments all have the
 // same sign), with it the result stays within a few eps of the same discrete map computed in
@@ -408,7 +411,7 @@ struct SlowGrowth {  // x' = lambda x
   }
 };
 
-TEST(Rk87, CompensatedUpdateKeepsRoundOffFromAccumulating) {
+TEST(ErkDriver, CompensatedUpdateKeepsRoundOffFromAccumulating) {
   constexpr double lambda = SlowGrowth::lambda, h = 1.0;
   constexpr long steps = 20000;
   SlowGrowth f;
@@ -428,11 +431,11 @@ TEST(Rk87, CompensatedUpdateKeepsRoundOffFromAccumulating) {
   std::vector<double> t(steps), hs(steps, h);
   for (long j = 0; j < steps; ++j) t[j] = static_cast<double>(j) * h;
   auto rel_error = [&](bool compensated) {
-    Rk87Workspace<sens::Dual<1>> ws(1);
+    IntegratorWorkspace<sens::Dual<1>> ws(1);
     sens::Dual<1> x[1];
     x[0].v = 1.0;
     x[0].d[0] = 1.0;
-    const auto st = sens::rk87_integrate_on_mesh(f, 1, t.data(), hs.data(), steps, x, ws, compensated);
+    const auto st = sens::integrate_on_mesh(f, 1, t.data(), hs.data(), steps, x, ws, compensated);
     EXPECT_EQ(st.status, IntegrationStatus::success);
     // d x_N / d x_0 = x_N / x_0 = the same number for this linear map
     return std::max(std::fabs(static_cast<double>((LD(x[0].v) - ref) / ref)),
@@ -446,31 +449,31 @@ TEST(Rk87, CompensatedUpdateKeepsRoundOffFromAccumulating) {
   EXPECT_GT(plain, 10 * eps);  // what the compensation removes (measured 51 eps)
 }
 
-TEST(Rk87, StepControlHonoursMaxStepAndInitialStep) {
+TEST(ErkDriver, StepControlHonoursMaxStepAndInitialStep) {
   InclinedStart start;
   auto& [f, x, ws] = start;
   IntegratorOptions opt;
   opt.max_step = 0.01;
   opt.initial_step = 0.001;
   MeshRecorder rec;
-  const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 0.0, 1.0, x, opt, ws, rec);
+  const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, 0.0, 1.0, x, opt, ws, rec);
   ASSERT_EQ(st.status, IntegrationStatus::success);
   EXPECT_EQ(rec.h.front(), 0.001);
   for (double hj : rec.h) EXPECT_LE(hj, 0.01 * 1.01);
   EXPECT_GE(st.steps, 100);
 }
 
-TEST(Rk87, PureRelativeToleranceWithExactZeroComponents) {
+TEST(ErkDriver, PureRelativeToleranceWithExactZeroComponents) {
   // atol = 0 on a planar orbit: z and vz stay exactly 0, so their scale is 0; they must neither
   // poison the starting step nor the error norm.
   TwoBody f;
   double x[6], ref[6];
   kepler_state(0.3, 0.0, x);
-  Rk87Workspace<double> ws;
+  IntegratorWorkspace<double> ws;
   IntegratorOptions opt;
   opt.atol = 0.0;
   opt.rtol = 1e-12;
-  const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 0.0, 2.0 * pi, x, opt, ws);
+  const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, 0.0, 2.0 * pi, x, opt, ws);
   ASSERT_EQ(st.status, IntegrationStatus::success);
   kepler_state(0.3, 2.0 * pi, ref);
   EXPECT_LT(max_abs_diff(x, ref), 1e-10);
@@ -480,7 +483,7 @@ TEST(Rk87, PureRelativeToleranceWithExactZeroComponents) {
 // ---------------------------------------------------------------------------------------------
 // Failures.
 
-TEST(Rk87, NanAfterT1ReportsNonFinite) {
+TEST(ErkDriver, NanAfterT1ReportsNonFinite) {
   // y' = -y, but the rhs returns NaN for t > 1. Steps that cross t = 1 see a NaN stage and are
   // rejected with fac_min; the accepted points approach t = 1 from below until the step size
   // underflows, which is reported as non_finite because the last rejection was a NaN. t_end is the
@@ -489,8 +492,8 @@ TEST(Rk87, NanAfterT1ReportsNonFinite) {
     d[0] = t > 1.0 ? std::numeric_limits<double>::quiet_NaN() : -y[0];
   };
   double y = 1.0;
-  Rk87Workspace<double> ws;
-  const IntegrationStats st = sens::rk87_integrate(f, 1, 1, 0.0, 2.0, &y, IntegratorOptions{}, ws);
+  IntegratorWorkspace<double> ws;
+  const IntegrationStats st = sens::integrate_adaptive(f, 1, 1, 0.0, 2.0, &y, IntegratorOptions{}, ws);
   EXPECT_EQ(st.status, IntegrationStatus::non_finite);
   EXPECT_LE(st.t_end, 1.0);
   EXPECT_GT(st.t_end, 1.0 - 1e-12);
@@ -498,37 +501,37 @@ TEST(Rk87, NanAfterT1ReportsNonFinite) {
   EXPECT_NEAR(y, std::exp(-st.t_end), 1e-14);
 }
 
-TEST(Rk87, NanAtStartReportsNonFinite) {
+TEST(ErkDriver, NanAtStartReportsNonFinite) {
   auto f = [](double, const double* y, double* d) { d[0] = std::sqrt(y[0]); };  // NaN for y < 0
   double y = -1.0;
-  Rk87Workspace<double> ws;
-  const IntegrationStats st = sens::rk87_integrate(f, 1, 1, 3.0, 4.0, &y, IntegratorOptions{}, ws);
+  IntegratorWorkspace<double> ws;
+  const IntegrationStats st = sens::integrate_adaptive(f, 1, 1, 3.0, 4.0, &y, IntegratorOptions{}, ws);
   EXPECT_EQ(st.status, IntegrationStatus::non_finite);
   EXPECT_EQ(st.t_end, 3.0);
   EXPECT_EQ(st.steps, 0);
   EXPECT_EQ(y, -1.0);
 }
 
-TEST(Rk87, NonFiniteStageFailsTheStep) {
+TEST(ErkDriver, NonFiniteStageFailsTheStep) {
   auto f = [](double t, const double* y, double* d) {
     d[0] = t > 0.5 ? std::numeric_limits<double>::infinity() : y[0];
   };
-  Rk87Workspace<double> ws(1);
+  IntegratorWorkspace<double> ws(1);
   const double y0 = 1.0;
   double y1 = 0.0, err = 0.0;
-  EXPECT_FALSE(sens::rk87_step(f, 1, 0.0, 1.0, &y0, &y1, 1, IntegratorOptions{}, &err, ws));
+  EXPECT_FALSE(sens::do_step(f, 1, 0.0, 1.0, &y0, &y1, 1, IntegratorOptions{}, &err, ws));
   EXPECT_TRUE(std::isnan(err));
-  EXPECT_TRUE(sens::rk87_step(f, 1, 0.0, 0.25, &y0, &y1, 1, IntegratorOptions{}, &err, ws));
+  EXPECT_TRUE(sens::do_step(f, 1, 0.0, 0.25, &y0, &y1, 1, IntegratorOptions{}, &err, ws));
   EXPECT_TRUE(std::isfinite(err));
 }
 
-TEST(Rk87, BlowUpReportsUnderflowNearSingularity) {
+TEST(ErkDriver, BlowUpReportsUnderflowNearSingularity) {
   // y' = y^2, y(0) = 1 blows up at t = 1. The state stays finite (y ~ 1 / (1 - t) < 1e16), so the
   // controller shrinks the step until it underflows the rounding floor 16 eps |t|.
   auto f = [](double, const double* y, double* d) { d[0] = y[0] * y[0]; };
   double y = 1.0;
-  Rk87Workspace<double> ws;
-  const IntegrationStats st = sens::rk87_integrate(f, 1, 1, 0.0, 2.0, &y, IntegratorOptions{}, ws);
+  IntegratorWorkspace<double> ws;
+  const IntegrationStats st = sens::integrate_adaptive(f, 1, 1, 0.0, 2.0, &y, IntegratorOptions{}, ws);
   EXPECT_EQ(st.status, IntegrationStatus::step_size_underflow);
   EXPECT_LT(st.t_end, 1.0);
   EXPECT_GT(st.t_end, 1.0 - 1e-6);
@@ -536,25 +539,25 @@ TEST(Rk87, BlowUpReportsUnderflowNearSingularity) {
   EXPECT_NEAR(1.0 / y, 1.0 - st.t_end, 1e-14);
 }
 
-TEST(Rk87, MinStepReportsUnderflow) {
+TEST(ErkDriver, MinStepReportsUnderflow) {
   auto f = [](double, const double* y, double* d) { d[0] = y[0] * y[0]; };
   double y = 1.0;
-  Rk87Workspace<double> ws;
+  IntegratorWorkspace<double> ws;
   IntegratorOptions opt;
   opt.min_step = 1e-4;
-  const IntegrationStats st = sens::rk87_integrate(f, 1, 1, 0.0, 2.0, &y, opt, ws);
+  const IntegrationStats st = sens::integrate_adaptive(f, 1, 1, 0.0, 2.0, &y, opt, ws);
   EXPECT_EQ(st.status, IntegrationStatus::step_size_underflow);
   EXPECT_LT(st.t_end, 1.0);
   EXPECT_GT(st.t_end, 0.99);
 }
 
-TEST(Rk87, MaxStepsReportsTooManySteps) {
+TEST(ErkDriver, MaxStepsReportsTooManySteps) {
   InclinedStart start;
   auto& [f, x, ws] = start;
   IntegratorOptions opt;
   opt.max_steps = 10;
   MeshRecorder rec;
-  const IntegrationStats st = sens::rk87_integrate(f, 6, 6, 0.0, 100.0, x, opt, ws, rec);
+  const IntegrationStats st = sens::integrate_adaptive(f, 6, 6, 0.0, 100.0, x, opt, ws, rec);
   EXPECT_EQ(st.status, IntegrationStatus::too_many_steps);
   EXPECT_EQ(st.steps + st.rejected_steps, 10);
   ASSERT_EQ(static_cast<long>(rec.t.size()), st.steps);
@@ -562,23 +565,41 @@ TEST(Rk87, MaxStepsReportsTooManySteps) {
   EXPECT_LT(st.t_end, 100.0);
 }
 
-TEST(Rk87, InvalidArgumentsThrowWithMessage) {
+// The one rule of check_integrator_options, through the host driver: each bad value is an
+// Error(invalid_input) naming it; a pure relative or a pure absolute tolerance is allowed.
+TEST(ErkDriver, InvalidArgumentsThrowNamingTheValue) {
   TwoBody f;
   double x[6] = {1, 0, 0, 0, 1, 0};
-  Rk87Workspace<double> ws;
-  try {
-    sens::rk87_integrate(f, 6, 7, 0.0, 1.0, x, IntegratorOptions{}, ws);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "sens::rk87_integrate: n_err must be in the [1, 6] range, but a value of 7 was detected instead");
-  }
+  IntegratorWorkspace<double> ws;
+  auto message = [&](int n_err, const IntegratorOptions& opt) -> std::string {
+    try {
+      double y[6] = {1, 0, 0, 0, 1, 0};
+      (void)sens::integrate_adaptive(f, 6, n_err, 0.0, 1.0, y, opt, ws);
+    } catch (const sens::Error& e) {
+      EXPECT_EQ(e.kind(), sens::ErrorKind::invalid_input);
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(message(7, {}), "n_err must be in the [1, 6] range, but a value of 7 was given");
   IntegratorOptions bad;
   bad.fac_max = 0.5;
-  EXPECT_THROW(sens::rk87_integrate(f, 6, 6, 0.0, 1.0, x, bad, ws), std::invalid_argument);
+  EXPECT_EQ(message(6, bad), "fac_max must be a finite number >= 1, but a value of 0.5 was given");
   bad = IntegratorOptions{};
   bad.rtol = bad.atol = 0.0;
-  EXPECT_THROW(sens::rk87_integrate(f, 6, 6, 0.0, 1.0, x, bad, ws), std::invalid_argument);
+  EXPECT_EQ(message(6, bad), "rtol and atol must not both be 0");
+  bad = IntegratorOptions{};
+  bad.rtol = -1e-12;
+  EXPECT_EQ(message(6, bad),
+            "rtol must be a finite number >= 0 (the relative tolerance), but a value of -1e-12 was given");
+  bad = IntegratorOptions{};
+  bad.atol = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(message(6, bad),
+            "atol must be a finite number >= 0 (the absolute tolerance), but a value of inf was given");
+  IntegratorOptions relative;  // pure relative: allowed
+  relative.atol = 0.0;
+  relative.rtol = 1e-12;
+  EXPECT_EQ(sens::integrate_adaptive(f, 6, 6, 0.0, 1.0, x, relative, ws).status, sens::IntegrationStatus::success);
 }
 
 }  // namespace
