@@ -1,10 +1,19 @@
-# The documentation, tested: the quotes of files are verbatim, and the tutorials (docs/tutorials/)
-# run as their pages say, with the results they report.
+# The documentation, tested: the paths the pages name exist, the quotes of files are verbatim, and
+# the tutorials (docs/tutorials/) run as their pages say, with the results they report.
 
+# Every path docs/architecture.md names exists; and those of the README and the other pages (not
+# the CHANGELOG, which names files of the past).
+add_test(NAME Docs.ArchitectureNamesOnlyExistingPaths
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPAGES=docs/architecture.md
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_paths.cmake)
+add_test(NAME Docs.PagesNameOnlyExistingPaths
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPAGES=README.md,docs/**.md
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_paths.cmake)
 # Every <!-- quote: FILE --> block in docs/ is what FILE says.
 add_test(NAME Docs.QuotesAreVerbatim
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_quotes.cmake)
-set_tests_properties(Docs.QuotesAreVerbatim PROPERTIES LABELS docs)
+set_tests_properties(Docs.ArchitectureNamesOnlyExistingPaths Docs.PagesNameOnlyExistingPaths Docs.QuotesAreVerbatim
+                     PROPERTIES LABELS docs)
 
 # The your-own-model tutorial against an install, as tests/sdk does it (a scratch folder outside
 # the build tree, named after it so that reruns hit the compiler cache): needs everything built.
