@@ -1,5 +1,5 @@
 // sens accuracy study: the dual-number paper's derivative-accuracy comparison, reproduced and
-// carried over to trajectory sensitivities (issue 3).
+// carried over to trajectory sensitivities.
 //
 // (a) The paper's Figures 2 and 3 (D'Onofrio, Sagliano, Arslantas, section III): f(x) = 1/x^2,
 //     relative error eta = |f' - f'_ref| / |f'_ref| of the first derivative versus the step h,

@@ -1,4 +1,4 @@
-// sens_batch_bench: throughput (trajectories per second) of sens::propagate_batch (issue 12) for one
+// sens_batch_bench: throughput (trajectories per second) of sens::propagate_batch for one
 // revolution of the seed orbit (GPU paper Table 1) at rtol = atol = 1e-14, each row a perturbed
 // initial state (up to 1 km and 1 m/s), at order 1 (`dual`) and order 2 (`hyperdual`), against
 // the number of CPU threads; and, when the `cuda` plugin loads and its batch runs (a GPU is

@@ -10,7 +10,7 @@
 //   chunked C      chunks of C steps folded, then the chunk maps folded (reduce=chunked, chunk=C)
 //   tree           the binary-counter tree of all per-step maps (reduce=tree)
 //   dual+kahan, fold+kahan   the same two with compensated (Kahan) summation of each step's update
-//                  Phi + increment (dual+kahan is what `dual` does since issue 14)
+//                  Phi + increment (dual+kahan is what `dual` does, the compensated update)
 //   chunked C+comp chunked C with the running product of the chunk maps compensated
 //                  (Kahan summation of each fold's increment): a candidate, not done
 // The mesh is that of the (compensated) state integration, the default.

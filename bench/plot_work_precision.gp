@@ -1,10 +1,10 @@
-# sens: the work-precision plot of bench/work_precision.cpp (issue 14, item 5): STM error against
+# sens: the work-precision plot of bench/work_precision.cpp: STM error against
 # the exact Kepler STM versus CPU time in units of odeint's state-only propagation at 1e-14.
 #
 #   gnuplot -e "csv='bench/results/work_precision.csv'; png='bench/results/work_precision.png'" \
 #     bench/plot_work_precision.gp
 #
-# The dashed lines are the issue's target: an STM error of 3e-11 within 5.4 odeint state times.
+# The dashed lines are the target: an STM error of 3e-11 within 5.4 odeint state times.
 if (!exists("csv")) csv = 'bench/results/work_precision.csv'
 if (!exists("png")) png = 'bench/results/work_precision.png'
 if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {

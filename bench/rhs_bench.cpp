@@ -8,7 +8,7 @@
 // hoisted out of the loop. Rows: two_body, two_body_j2, cr3bp; Dual<6> and HyperDual<6>.
 //
 // What it is for: the layout and loop structure of Dual<N> / HyperDual<N> (dual.hpp,
-// hyper_dual.hpp) decide most of the STM and STT time (docs/integrator.md); this isolates them from
+// hyper_dual.hpp) decide most of the STM and STT time (docs/integrators.md); this isolates them from
 // the integrator. Compare two builds interleaved, pinned to one core, e.g.
 //   taskset -c 1 build/bin/sens_rhs_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>

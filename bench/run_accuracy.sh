@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sens: the derivative-accuracy study (issue 3), CSV + PNG under bench/results/accuracy/.
+# sens: the derivative-accuracy study, CSV + PNG under bench/results/accuracy/.
 #
 #   bench/run_accuracy.sh BUILD_DIR [OUT_DIR] [-- extra sens_accuracy_study flags]
 #

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# sens: the n = 6 propagation speed of two builds side by side (issue 11: "the n = 6 speed must not
-# drop"), interleaved in one run on one pinned core so that the machine's drift hits both alike.
+# sens: the n = 6 propagation speed of two builds side by side (to check that a change does not
+# slow it down), interleaved in one run on one pinned core so that the machine's drift hits both alike.
 #
 #   bench/run_before_after.sh BEFORE_BIN AFTER_BIN [ROUNDS]
 #
 # BEFORE_BIN, AFTER_BIN: sens_propagation_bench executables (for instance one built from an older
 # commit in a git worktree). Each round runs BEFORE, AFTER, and AFTER with --sens_plain_update
-# (the uncompensated update, the arithmetic of builds before issue 14) on the 17-day row, REPS
+# (the uncompensated update, IntegratorOptions::compensated = false) on the 17-day row, REPS
 # repetitions each (default 3), and the markdown table printed at the end has per benchmark the
 # median over the rounds of the per-round medians of CPU time, and the ratio AFTER / BEFORE.
 # Environment: REPS, FILTER (Google Benchmark regex), SENS_BENCH_CPU (default: the last CPU).

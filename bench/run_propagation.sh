@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sens: the propagation benchmark (issues 2 and 3), tables as CSV + markdown under bench/results/.
+# sens: the propagation benchmark, tables as CSV + markdown under bench/results/.
 #
 #   bench/run_propagation.sh BUILD_DIR [extra Google Benchmark / --sens_* flags]
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sens: the work-precision benchmark (issue 14, item 5), CSV + PNG under bench/results/.
+# sens: the work-precision benchmark, CSV + PNG under bench/results/.
 #
 #   bench/run_work_precision.sh BUILD_DIR [REPS=3]
 #

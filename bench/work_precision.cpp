@@ -1,4 +1,4 @@
-// sens_work_precision: STM error against the exact Kepler STM versus CPU time (issue 14, item 5).
+// sens_work_precision: STM error against the exact Kepler STM versus CPU time (docs/integrators.md).
 //
 // The seed orbit (GPU paper Table 1) about a point-mass Earth, propagated 17 days. For each
 // tolerance rtol = atol = 1e-10, 1e-11, ... the STM of sens (`variational` and `dual`, each with
@@ -9,7 +9,7 @@
 // the error stops improving (or the integration fails at the rounding floor). Boost.Odeint's
 // runge_kutta_fehlberg78 is on the same axes: its STM with hand-written variational equations
 // (Phi' = A Phi, every component error-controlled, as bench/propagation_bench.cpp does) at the
-// same tolerances, and its state-only run at 1e-14, the issue's unit of time.
+// same tolerances, and its state-only run at 1e-14, the unit of time.
 //
 // Usage: sens_work_precision [--days=17] [--reps=3] [--per-decade=2] [--csv=PATH]
 // (--per-decade: tolerances per decade of the sweep, 2 = half decades.)

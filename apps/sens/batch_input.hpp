@@ -1,4 +1,4 @@
-// sens CLI: the rows of `sens propagate --batch FILE` (issue 12) and the batch's progress line.
+// sens CLI: the rows of `sens propagate --batch FILE` and the batch's progress line (docs/batch.md).
 //
 // FILE is either
 //   CSV: a header row naming the columns, then one row per problem, cells separated by commas

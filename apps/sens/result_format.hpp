@@ -8,7 +8,7 @@
 
 namespace sens::cli {
 
-// The `propagate --json` object (see README): doubles round-trip bit-exactly.
+// The `propagate --json` object (docs/reference/cli.md): doubles round-trip bit-exactly.
 nlohmann::json result_json(const std::string& model, const std::string& backend, const std::vector<double>& x0,
                            const Result& r, const std::vector<std::string>& wrt = {});
 

@@ -1,4 +1,4 @@
-// sens CLI: `sens uncertainty`, a Gaussian initial state mapped to tf (issue 12, item 4).
+// sens CLI: `sens uncertainty`, a Gaussian initial state mapped to tf (docs/batch.md).
 //
 //   sens uncertainty --model M [--backend B] (--state ... | --elements ...) --tof T [--t0 T0]
 //                    (--sigma-pos S --sigma-vel V | --covariance FILE) [--order 1|2]
