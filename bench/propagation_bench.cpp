@@ -549,6 +549,7 @@ std::string baseline_check() {
   p.x0 = f.x0;
   p.tf = 4.25 * k_day;
   p.order = 2;
+  p.options = {{"rhs", "directional"}};
   const sens::Result r = sens::propagate(f.dynamics, f.variational, p);
   const auto o = baseline::integrate<258, baseline::SttSystem>(f.x0, p.tf);
   const std::vector<double> xf(o.x.begin(), o.x.begin() + 6), stm(o.x.begin() + 6, o.x.begin() + 42),
@@ -608,10 +609,15 @@ int main(int argc, char** argv) {
   using Opts = std::map<std::string, std::string>;
   for (double d : rows) {
     const std::string l = tof_label(d);
+    // variational with rhs=directional, the fast path the committed results measure (its default,
+    // rhs=explicit, is the independent reference of `sens validate`).
+    const Opts directional = {{"rhs", "directional"}};
     add("sens.variational/state/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.variational, d, 0, {}); });
     add("sens.generic/state/" + l, [d](benchmark::State& st) { bench_generic_state(st, d); });
-    add("sens.variational/stm/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.variational, d, 1, {}); });
-    add("sens.variational/stt/" + l, [&f, d](benchmark::State& st) { bench_sens(st, &f.variational, d, 2, {}); });
+    add("sens.variational/stm/" + l,
+        [&f, d, directional](benchmark::State& st) { bench_sens(st, &f.variational, d, 1, directional); });
+    add("sens.variational/stt/" + l,
+        [&f, d, directional](benchmark::State& st) { bench_sens(st, &f.variational, d, 2, directional); });
     add("odeint.rkf78/state/" + l, [d](benchmark::State& st) { bench_odeint<6, baseline::StateSystem>(st, d); });
     add("odeint.rkf78/stm/" + l, [d](benchmark::State& st) { bench_odeint<42, baseline::StmSystem>(st, d); });
     add("odeint.rkf78/stt/" + l, [d](benchmark::State& st) { bench_odeint<258, baseline::SttSystem>(st, d); });

@@ -205,6 +205,7 @@ int main(int argc, char** argv) {
         p.order = 1;
         p.integrator.rtol = p.integrator.atol = tol;
         p.integrator.method = method;
+        if (b == &variational) p.options = {{"rhs", "directional"}};  // the fast path
         const sens::Result r = sens::propagate(dynamics, **b, p);
         r.throw_if_failed();
         return std::make_pair(r.steps, r.stm);

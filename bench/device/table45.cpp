@@ -111,6 +111,11 @@ int main(int argc, char** argv) {
     p.integrator.rtol = p.integrator.atol = 1e-14;
     return p;
   };
+  // variational on its fast path (rhs=directional), the seed's CPU reference as the tables time it.
+  auto directional = [](sens::Problem p) {
+    p.options = {{"rhs", "directional"}};
+    return p;
+  };
   // Warm-up: module compile / cache load, buffers, threads.
   for (int order : {1, 2}) {
     (void)sens::propagate(model, par, problem(0.5, order));
@@ -135,9 +140,9 @@ int main(int argc, char** argv) {
   for (double d : days) {
     const int rep_var = d >= 60 ? 1 : repeat;
     const Timed st = time_it(model, var, problem(d, 0), repeat + 2);
-    const Timed v1 = time_it(model, var, problem(d, 1), rep_var);
+    const Timed v1 = time_it(model, var, directional(problem(d, 1)), rep_var);
     const Timed p1 = time_it(model, par, problem(d, 1), repeat);
-    const Timed v2 = time_it(model, var, problem(d, 2), rep_var);
+    const Timed v2 = time_it(model, var, directional(problem(d, 2)), rep_var);
     const Timed p2 = time_it(model, par, problem(d, 2), repeat);
     auto with = [&](sens::Problem q, const char* reduce) {
       q.options = {{"reduce", reduce}};

@@ -178,7 +178,7 @@ TEST(CliOutput, ThePathIsCheckedBeforeTheWork) {
   EXPECT_TRUE(dir.entries().empty());
 }
 
-// Character devices are written in place (README, "Errors"): /dev/null takes the result, /dev/full
+// Character devices are written in place (docs/reference/output-files.md): /dev/null takes the result, /dev/full
 // says why it cannot.
 TEST(CliOutput, CharacterDevicesAreWrittenInPlace) {
   TempDir dir;

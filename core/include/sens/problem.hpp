@@ -95,7 +95,7 @@ struct Result {
   std::vector<double> d2xf_dz2;
   long steps = 0;
   long rejected_steps = 0;
-  long rhs_evaluations = 0;            // evaluations of f in the backend's scalar type
+  long rhs_evaluations = 0;            // evaluations of the model's f, in any scalar, over every run made
   double seconds = 0.0;                // the propagation alone (filled by sens::propagate)
   std::vector<double> mesh_t, mesh_h;  // the accepted steps, when Problem::record_mesh
   std::vector<std::string> diagnostics;

@@ -56,7 +56,7 @@ struct ValidationOptions {
   // step commits anew (a few eps in every STM / STT entry, relative: the stage combinations and
   // the product of the step maps) and which adds up over the steps; 16 eps per step covers the
   // differences measured on the seed orbit after 100 revolutions (14220 steps: parallel against
-  // dual 7.9e-12 = 2.5 eps/step on the STM, 1.5e-11 = 4.6 eps/step on the STT; docs/integrator.md).
+  // dual 7.9e-12 = 2.5 eps/step on the STM, 1.5e-11 = 4.6 eps/step on the STT; docs/integrators.md).
   // false: the bare tolerance.
   bool rounding_bound = true;
   double rounding_per_step = 16.0;
