@@ -26,7 +26,7 @@ set_property(CACHE SENS_WITH_PYTHON PROPERTY STRINGS AUTO ON OFF)
 
 # The plugin ABI version: bump it whenever Dynamics, SensitivityBackend, Problem, Result or the
 # plugin entry change (it names the inline namespace, see core/include/sens/version.hpp.in).
-set(SENS_ABI_VERSION 3)
+set(SENS_ABI_VERSION 4)
 
 include(GNUInstallDirs)
 include(cmake/SensWarnings.cmake)

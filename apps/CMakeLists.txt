@@ -25,6 +25,11 @@ endif()
 
 add_executable(sens_cli sens/main.cpp)
 target_link_libraries(sens_cli PRIVATE sens_cli_commands sens_flags)
+# The tool parses, checks and formats; the propagations run in the plugins. -O2 instead of the
+# Release -O3 compiles its parsers and formatters a quarter faster and runs no hot loop slower.
+foreach(t sens_cli_commands sens_cli)
+  target_compile_options(${t} PRIVATE $<$<CONFIG:Release>:-O2>)
+endforeach()
 # Installed, `sens` finds libsens relative to itself ($ORIGIN/../lib), so a moved prefix still runs;
 # libsens then finds the prefix's plugins next to itself (core/src/registry.cpp).
 file(RELATIVE_PATH sens_bin_to_lib "/sens_prefix/${CMAKE_INSTALL_BINDIR}" "/sens_prefix/${CMAKE_INSTALL_LIBDIR}")

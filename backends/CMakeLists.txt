@@ -7,9 +7,12 @@ function(sens_add_backend name)
   target_link_libraries(sens_backend_impl_${name} PUBLIC sens_core PRIVATE sens_flags ${ARG_LIBRARIES})
 endfunction()
 
-sens_add_backend(variational SOURCES variational/src/variational.cpp)
+
 sens_add_backend(dual SOURCES dual/src/dual.cpp)
 sens_add_backend(hyperdual SOURCES hyperdual/src/hyperdual.cpp)
+# rhs=directional is the propagation of dual and hyperdual, compiled there once.
+sens_add_backend(variational SOURCES variational/src/variational.cpp
+                 LIBRARIES sens_backend_impl_dual sens_backend_impl_hyperdual)
 sens_add_backend(finite_difference SOURCES finite_difference/src/finite_difference.cpp)
 sens_add_backend(complex_step SOURCES complex_step/src/complex_step.cpp)
 include(${CMAKE_CURRENT_SOURCE_DIR}/gpu_backends.cmake)

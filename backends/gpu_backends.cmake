@@ -39,6 +39,7 @@ if(SENS_HAVE_CUDA)
     "sens/cuda/tableau_of.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/tableau_of.hpp"
     "sens/cuda/step_maps.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/step_maps.cuh"
     "sens/cuda/batch_kernel.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/batch_kernel.hpp"
+    "sens/cuda/group_kernel.hpp=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/group_kernel.hpp"
     "sens/cuda/batch.cuh=${CMAKE_CURRENT_SOURCE_DIR}/cuda/kernels/batch.cuh")
   file(GLOB _sens_scalar_headers RELATIVE ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/core/include/sens/scalar/*.hpp)
   foreach(h IN LISTS _sens_scalar_headers)

@@ -6,7 +6,7 @@
 // between the two over the batch.
 //
 //   sens_batch_bench [--sizes=1000,10000] [--threads=1,2,...] [--orders=1,2] [--revolutions=1]
-//                    [--repeat=3] [--gpu=auto|off] [--csv=PATH]
+//                    [--repeat=3] [--gpu=auto|off] [--gpu-kernels=group,thread] [--csv=PATH]
 //
 // Backends are loaded as plugins (the build tree's, or SENS_PLUGIN_PATH), as `sens` does. Each
 // time is the best of --repeat runs. Prints a table (markdown) and writes CSV.
@@ -112,14 +112,15 @@ std::size_t failures(const std::vector<sens::Result>& rs) {
 int main(int argc, char** argv) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string sizes_text = "1000", threads_text, orders_text = "1,2", revolutions_text = "1", repeat_text = "3",
-              gpu = "auto", csv_path = "batch_bench.csv";
+              gpu = "auto", csv_path = "batch_bench.csv", kernels_text = "group,thread";
   for (int a = 1; a < argc; ++a) {
     if (sens_bench::take_flag(argv[a], "--sizes", sizes_text) ||
         sens_bench::take_flag(argv[a], "--threads", threads_text) ||
         sens_bench::take_flag(argv[a], "--orders", orders_text) ||
         sens_bench::take_flag(argv[a], "--revolutions", revolutions_text) ||
         sens_bench::take_flag(argv[a], "--repeat", repeat_text) || sens_bench::take_flag(argv[a], "--gpu", gpu) ||
-        sens_bench::take_flag(argv[a], "--csv", csv_path))
+        sens_bench::take_flag(argv[a], "--csv", csv_path) ||
+        sens_bench::take_flag(argv[a], "--gpu-kernels", kernels_text))
       continue;
     std::fprintf(stderr, "sens_batch_bench: unknown argument '%s' (see the header of bench/batch_bench.cpp)\n",
                  argv[a]);
@@ -138,6 +139,13 @@ int main(int argc, char** argv) {
   const auto sizes = parse_list(sizes_text, "--sizes");
   const auto thread_counts = parse_list(threads_text, "--threads");
   const auto orders = parse_list(orders_text, "--orders");
+  std::vector<std::string> gpu_kernels;  // the cuda backend's batch_kernel values to time
+  for (std::size_t start = 0; start <= kernels_text.size();) {
+    const auto comma = kernels_text.find(',', start);
+    gpu_kernels.push_back(kernels_text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
   const double revolutions = std::strtod(revolutions_text.c_str(), nullptr);
   const int repeat = static_cast<int>(parse_list(repeat_text, "--repeat").front());
   if (!(revolutions > 0.0)) {
@@ -186,19 +194,28 @@ int main(int argc, char** argv) {
           reference = tm.results;
         }
         if (!cuda || !cuda->computes(static_cast<int>(order))) continue;
-        try {
-          (void)best_of(
-              1, *d, *cuda,
-              problems(std::min<std::size_t>(64, static_cast<std::size_t>(n)), static_cast<int>(order), revolutions),
-              cores);  // warm-up: compiles the kernel
-          const Timing tm = best_of(repeat, *d, *cuda, rows, cores);
-          const double rate = static_cast<double>(n) / tm.seconds;
-          const double diff = max_relative_difference(tm.results, reference);
-          fmt::print("| {} | cuda | {} | GPU | {:.4f} | {:.1f} | | {:.3g} |\n", order, n, tm.seconds, rate, diff);
-          csv << fmt::format("{},cuda,{},gpu,{:.6g},{:.6g},,{:.3g},{}\n", order, n, tm.seconds, rate, diff,
-                             failures(tm.results));
-        } catch (const sens::Error& e) {
-          fmt::print("| {} | cuda | {} | GPU | failed: {} | | | |\n", order, n, e.what());
+        for (const std::string& kernel : gpu_kernels) {
+          auto gpu_rows = rows;
+          for (auto& p : gpu_rows) p.options["batch_kernel"] = kernel;
+          const std::string label = "cuda " + kernel;
+          try {
+            auto warm =
+                problems(std::min<std::size_t>(64, static_cast<std::size_t>(n)), static_cast<int>(order), revolutions);
+            for (auto& p : warm) p.options["batch_kernel"] = kernel;
+            (void)best_of(1, *d, *cuda, warm, cores);  // warm-up: the context, the module
+            const Timing tm = best_of(repeat, *d, *cuda, gpu_rows, cores);
+            const double rate = static_cast<double>(n) / tm.seconds;
+            const double diff = max_relative_difference(tm.results, reference);
+            double steps = 0.0;
+            for (const auto& r : tm.results) steps += static_cast<double>(r.steps);
+            const double ns_per_step = 1e9 * tm.seconds / std::max(1.0, steps);
+            fmt::print("| {} | {} | {} | GPU | {:.4f} | {:.1f} | | {:.3g} | {:.2f} ns/step |\n", order, label, n,
+                       tm.seconds, rate, diff, ns_per_step);
+            csv << fmt::format("{},{},{},gpu,{:.6g},{:.6g},,{:.3g},{}\n", order, label, n, tm.seconds, rate, diff,
+                               failures(tm.results));
+          } catch (const sens::Error& e) {
+            fmt::print("| {} | {} | {} | GPU | failed: {} | | | |\n", order, label, n, e.what());
+          }
         }
       }
     }

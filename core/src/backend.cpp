@@ -14,6 +14,8 @@ SENS_BEGIN_NAMESPACE
 SensitivityBackend::~SensitivityBackend() = default;
 SensitivityBackend::SensitivityBackend(BackendInfo info) : m_info(std::move(info)) {}
 
+void SensitivityBackend::prepare(const Dynamics&, const Problem&) const {}
+
 bool SensitivityBackend::run_batch(const Dynamics&, std::span<const Problem>, std::vector<Result>&) const {
   return false;
 }

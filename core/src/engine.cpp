@@ -207,6 +207,7 @@ decltype(auto) guarded(const SensitivityBackend& b, const char* where, F&& f) {
 // and resolved problem and checks what it returns.
 template <class Run>
 Result run_checked(const Dynamics& d, const SensitivityBackend& b, const Problem& p, Run&& run) {
+  guarded(b, " while preparing", [&] { b.prepare(d, p); });  // outside Result::seconds
   const auto start = std::chrono::steady_clock::now();
   Result r;
   try {
@@ -264,6 +265,7 @@ std::vector<Result> propagate_batch(const Dynamics& d, const SensitivityBackend&
 
   // The backend's own batch method (the GPU's one trajectory per thread), if it has one for these.
   {
+    guarded(b, " while preparing", [&] { b.prepare(d, rows.front()); });  // outside the rows' seconds
     const auto start = std::chrono::steady_clock::now();
     std::vector<Result> own;
     const bool done = guarded(b, " in its batch method", [&] { return b.run_batch(d, rows, own); });

@@ -38,6 +38,7 @@
 
 #include "batch_kernel.hpp"
 #include "cuda_cases.hpp"
+#include "group_kernel.hpp"
 #include "sens_test/forwarding_dynamics.hpp"
 #include "sens_test/owned_backend.hpp"
 #include "sens_test/test_model.hpp"
@@ -89,12 +90,26 @@ TEST(CudaBatchNvrtc, CompilesTheVerner98BatchKernel) {
       sens::Method::verner98);
 }
 
-// With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with the batch
-// kernels, as bench/device/run.sh does (cuda_cases.hpp).
+// The thread kernel (batch_kernel=thread, one trajectory per thread), a module of its own: two_body
+// at order 1 (its order-2 compile takes 40 s of ptxas; the device scripts compile it).
+TEST(CudaBatchNvrtc, CompilesTheThreadBatchKernel) {
+  const Case c = all_cases()[0];
+  for (int order : {1}) {
+    std::string log;
+    const long size = sens::backends::cuda::compile_thread_batch_only(*c.dynamics, order, 90, &log, true);
+    EXPECT_GT(size, 0);
+    std::cout << "[ nvrtc thread batch ] " << c.name << " order " << order << ": cubin " << size << " bytes"
+              << resource_lines(log) << "\n";
+  }
+}
+
+// With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with both batch
+// kernels, as the device scripts do (cuda_cases.hpp).
 TEST(CudaBatchNvrtc, PopulateCacheWhenAsked) {
   const char* arch = std::getenv("SENS_CUDA_PRECOMPILE");
   if (arch == nullptr) GTEST_SKIP() << "set SENS_CUDA_PRECOMPILE=90 to fill the module cache";
   populate_module_cache(sens::backends::cuda::compile_batch_only, arch);
+  populate_module_cache(sens::backends::cuda::compile_thread_batch_only, arch);
 }
 
 // `count` rows around the case's initial state (1e-4 relative on each component, a different
@@ -115,17 +130,26 @@ std::vector<sens::Problem> perturbed_rows(const Case& c, int order, int count, d
 }
 
 // The reference of row p: `dual` (order 1) or `hyperdual` (order 2) on the CPU.
+// `dual` (order 1) or `hyperdual` (order 2) on a row, without the row's `cuda` options.
 sens::Result cpu_reference(const Case& c, const sens::Problem& p) {
-  return sens::propagate(*c.dynamics, forward_mode_backend(p.order), p);
+  sens::Problem q = p;
+  q.options.clear();
+  return sens::propagate(*c.dynamics, forward_mode_backend(p.order), q);
 }
+
+// Which of the two batch kernels' workers the CPU runs: one thread per trajectory (BatchWorker) or
+// a group of lanes per trajectory (GroupWorker, its lanes played in turn by one CPU thread).
+enum class Kernel { thread, group };
 
 // The batch kernel's worker run on the CPU over the packed rows, by `threads` workers sharing one
 // counter (the device's atomicAdd), and the results assembled as run_batch does. T: the tableau of
 // the rows' integration method (the device compiles it into the module).
 template <class Model, int ORDER, class T>
-std::vector<sens::Result> emulate(const sens::Dynamics& d, const std::vector<sens::Problem>& rows, int threads) {
+std::vector<sens::Result> emulate(const sens::Dynamics& d, const std::vector<sens::Problem>& rows, int threads,
+                                  Kernel kernel) {
   constexpr int n = Model::state_dim, w = n + Model::control_dim;
   using Worker = sens::cuda_kernels::BatchWorker<Model, n, w, ORDER, T>;
+  using Group = sens::cuda_kernels::GroupWorker<Model, n, w, ORDER, T>;
   const std::size_t count = rows.size();
   const int rd = batch::row_doubles(d), od = batch::out_doubles(d, ORDER);
   std::vector<double> in(count * rd), out(count * od, std::numeric_limits<double>::quiet_NaN());
@@ -143,8 +167,16 @@ std::vector<sens::Result> emulate(const sens::Dynamics& d, const std::vector<sen
   a.out = out.data();
   a.stats = stats.data();
   auto work = [&] {
-    auto worker = std::make_unique<Worker>();  // tens of KB at order 2: not on the stack
-    worker->run(a, [&] { return static_cast<long long>(next.fetch_add(1)); });
+    auto take = [&] { return static_cast<long long>(next.fetch_add(1)); };
+    if (kernel == Kernel::thread) {
+      auto worker = std::make_unique<Worker>();  // tens of KB at order 2: not on the stack
+      worker->run(a, take);
+    } else {
+      std::vector<typename Group::S> shared(static_cast<std::size_t>(Group::WS));  // the group's shared memory
+      auto group = std::make_unique<Group>();
+      group->work = shared.data();
+      group->run(a, take);
+    }
   };
   std::vector<std::jthread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
@@ -155,13 +187,15 @@ std::vector<sens::Result> emulate(const sens::Dynamics& d, const std::vector<sen
   return results;
 }
 
-std::vector<sens::Result> emulate_case(const Case& c, const std::vector<sens::Problem>& rows, int threads) {
+std::vector<sens::Result> emulate_case(const Case& c, const std::vector<sens::Problem>& rows, int threads,
+                                       Kernel kernel = Kernel::thread) {
   using namespace sens::models;
   const int order = rows.front().order;
   auto go = [&]<class M>(M*) {
     return sens::with_tableau(rows.front().integrator.method, [&](auto tab) {
       using T = decltype(tab);
-      return order == 1 ? emulate<M, 1, T>(*c.dynamics, rows, threads) : emulate<M, 2, T>(*c.dynamics, rows, threads);
+      return order == 1 ? emulate<M, 1, T>(*c.dynamics, rows, threads, kernel)
+                        : emulate<M, 2, T>(*c.dynamics, rows, threads, kernel);
     });
   };
   if (c.name == "two_body") return go(static_cast<TwoBody*>(nullptr));
@@ -196,13 +230,13 @@ void expect_bitwise(const sens::Result& a, const sens::Result& ref, const std::s
 // The worker of the GPU threads, run on the CPU, with the host's packing and assembly: `dual` and
 // `hyperdual` bit for bit on every model (+ - * / and the libm functions are the same here), with
 // three workers taking rows from one counter as the GPU threads do.
-void expect_worker_is_dual_and_hyperdual(sens::Method method, int scale) {
+void expect_worker_is_dual_and_hyperdual(sens::Method method, int scale, Kernel kernel = Kernel::thread) {
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
       const int count = std::max(1, (order == 1 ? 12 : (c.name == "two_body" ? 6 : 3)) / scale);
       auto rows = perturbed_rows(c, order, count);
       for (auto& p : rows) p.integrator.method = method;
-      const auto got = emulate_case(c, rows, 3);
+      const auto got = emulate_case(c, rows, 3, kernel);
       ASSERT_EQ(got.size(), rows.size());
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const auto ref = cpu_reference(c, rows[i]);
@@ -223,6 +257,14 @@ TEST(CudaBatchHost, TheVerner98WorkerOnTheCpuIsDualAndHyperdualBitForBit) {
   expect_worker_is_dual_and_hyperdual(sens::Method::verner98, 3);
 }
 
+// The group kernel's worker, its lanes played in turn (the rhs once per direction in Dual<1>, once
+// per Hessian entry in HyperPair; the combinations element by element): the same bits again, for
+// every model, both orders and both methods.
+TEST(CudaBatchHost, TheGroupWorkerOnTheCpuIsDualAndHyperdualBitForBit) {
+  expect_worker_is_dual_and_hyperdual(sens::Method::rk87, 1, Kernel::group);
+  expect_worker_is_dual_and_hyperdual(sens::Method::verner98, 3, Kernel::group);
+}
+
 // Failing rows carry their own status, message, t_end and partial result, as on the CPU, and do
 // not disturb the rows around them: too many steps, a step-size floor above the span (underflow),
 // a singular start (r = 0: non-finite), tf == t0 (no step, identities), a backward propagation.
@@ -238,28 +280,29 @@ std::vector<sens::Problem> rows_with_failures(const Case& c, int order) {
 
 TEST(CudaBatchHost, FailingRowsAreTheCpusOnTheirOwnRows) {
   const Case c = all_cases()[0];
-  for (int order : {1, 2}) {
-    const auto rows = rows_with_failures(c, order);
-    const auto got = emulate_case(c, rows, 2);
-    const sens::IntegrationStatus expected[] = {sens::IntegrationStatus::success,
-                                                sens::IntegrationStatus::too_many_steps,
-                                                sens::IntegrationStatus::step_size_underflow,
-                                                sens::IntegrationStatus::non_finite,
-                                                sens::IntegrationStatus::success,
-                                                sens::IntegrationStatus::success,
-                                                sens::IntegrationStatus::success};
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const auto ref = cpu_reference(c, rows[i]);
-      EXPECT_EQ(ref.status, expected[i]) << "row " << i << ": " << ref.message;
-      expect_bitwise(got[i], ref, "order " + std::to_string(order) + " row " + std::to_string(i));
-      if (!got[i].ok()) {
-        EXPECT_EQ(got[i].message.rfind("cuda: ", 0), 0u) << got[i].message;
-        std::cout << "[ row " << i << " ] " << got[i].message << "\n";
+  for (const Kernel kernel : {Kernel::thread, Kernel::group})
+    for (int order : {1, 2}) {
+      const auto rows = rows_with_failures(c, order);
+      const auto got = emulate_case(c, rows, 2, kernel);
+      const sens::IntegrationStatus expected[] = {sens::IntegrationStatus::success,
+                                                  sens::IntegrationStatus::too_many_steps,
+                                                  sens::IntegrationStatus::step_size_underflow,
+                                                  sens::IntegrationStatus::non_finite,
+                                                  sens::IntegrationStatus::success,
+                                                  sens::IntegrationStatus::success,
+                                                  sens::IntegrationStatus::success};
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const auto ref = cpu_reference(c, rows[i]);
+        EXPECT_EQ(ref.status, expected[i]) << "row " << i << ": " << ref.message;
+        expect_bitwise(got[i], ref, "order " + std::to_string(order) + " row " + std::to_string(i));
+        if (!got[i].ok()) {
+          EXPECT_EQ(got[i].message.rfind("cuda: ", 0), 0u) << got[i].message;
+          std::cout << "[ row " << i << " ] " << got[i].message << "\n";
+        }
       }
+      EXPECT_EQ(got[4].steps, 0);
+      EXPECT_EQ(got[4].stm[0], 1.0);
     }
-    EXPECT_EQ(got[4].steps, 0);
-    EXPECT_EQ(got[4].stm[0], 1.0);
-  }
 }
 
 TEST(CudaBatchHost, PackedRowsAndTheirLayout) {
@@ -397,16 +440,17 @@ double row_diff(const sens::Result& a, const sens::Result& ref) {
   return d;
 }
 
-// The models that use only + - * / sqrt: the GPU's arithmetic is the CPU's, bit for bit, except for
-// the pow of the starting-step heuristic (CUDA's and glibc's pow may differ by an ulp); the others
-// call sin, cos, exp, whose CUDA and glibc results differ by about an ulp.
+// The models that use only + - * / sqrt: the GPU's arithmetic is the CPU's, bit for bit (the
+// controller's roots are erk::kth_root's, + - * / only). The others call sin, cos and exp, whose
+// CUDA and glibc results may differ by an ulp: their values agree to rounding, and since an ulp in
+// a stage can flip an accept / reject decision at tight tolerances, so may their meshes.
 bool exact_arithmetic(const Case& c) { return c.name == "two_body" || c.name == "two_body_j2" || c.name == "cr3bp"; }
 
-// Every row of a GPU batch against its CPU reference: the same status and step counts, and the
-// arrays within `bound`; returns the worst difference.
-// (A failed row: the same status, the same words up to " at t = " and t_end to rounding: where
-// the first step size comes from pow, t may differ in its last bits.) `evaluations`: compare the
-// rhs evaluation counts too (not for the per-step algorithm, which counts its re-takes).
+// Every row of a GPU batch against its CPU reference: bit for bit (expect_bitwise) for the models of
+// exact arithmetic; for the others the same status, the arrays within `bound` and, unless their
+// meshes may differ, the same step counts. Returns the worst difference. (A failed row: the same
+// status, the same words up to " at t = " and t_end to rounding.) `evaluations`: compare the rhs
+// evaluation counts too (not for the per-step algorithm, which counts its re-takes).
 double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const std::vector<sens::Result>& got,
                     double bound, const std::string& what, std::size_t stride = 1, bool evaluations = true) {
   EXPECT_EQ(got.size(), rows.size()) << what;
@@ -414,17 +458,20 @@ double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const
   for (std::size_t i = 0; i < std::min(rows.size(), got.size()); i += stride) {
     const auto ref = cpu_reference(c, rows[i]);
     const std::string row = what + " row " + std::to_string(i);
-    EXPECT_EQ(got[i].status, ref.status) << row << ": " << got[i].message << " / " << ref.message;
-    EXPECT_EQ(got[i].steps, ref.steps) << row;
-    EXPECT_EQ(got[i].rejected_steps, ref.rejected_steps) << row;
-    if (evaluations) {
-      EXPECT_EQ(got[i].rhs_evaluations, ref.rhs_evaluations) << row;
+    if (exact_arithmetic(c) && evaluations) {
+      expect_bitwise(got[i], ref, row);
+      continue;
     }
+    EXPECT_EQ(got[i].status, ref.status) << row << ": " << got[i].message << " / " << ref.message;
     EXPECT_EQ(got[i].xf.size(), ref.xf.size()) << row;
     EXPECT_EQ(got[i].stm.size(), ref.stm.size()) << row;
     EXPECT_EQ(got[i].stt.size(), ref.stt.size()) << row;
     EXPECT_EQ(got[i].dxf_du.size(), ref.dxf_du.size()) << row;
     EXPECT_EQ(got[i].d2xf_dz2.size(), ref.d2xf_dz2.size()) << row;
+    if (exact_arithmetic(c)) {
+      EXPECT_EQ(got[i].steps, ref.steps) << row;
+      EXPECT_EQ(got[i].rejected_steps, ref.rejected_steps) << row;
+    }
     if (!ref.ok()) {
       const std::string a = after_backend(got[i].message), b = after_backend(ref.message);
       EXPECT_EQ(a.substr(0, a.find(" at t = ")), b.substr(0, b.find(" at t = "))) << row;
@@ -437,15 +484,19 @@ double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const
   return worst;
 }
 
-void expect_gpu_batch_agrees_row_by_row(sens::Method method, int scale) {
+void expect_gpu_batch_agrees_row_by_row(sens::Method method, int scale, const char* kernel = "group") {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
   for (const auto& c : all_cases()) {
     for (int order : {1, 2}) {
       auto rows = perturbed_rows(c, order, (order == 1 ? 200 : 60) / scale);
-      for (auto& p : rows) p.integrator.method = method;
+      for (auto& p : rows) {
+        p.integrator.method = method;
+        p.options = {{"batch_kernel", kernel}};
+      }
       const auto got = sens::propagate_batch(*c.dynamics, cuda, rows);
-      const std::string what = c.name + " order " + std::to_string(order) + " " + sens::to_string(method);
+      const std::string what =
+          c.name + " order " + std::to_string(order) + " " + sens::to_string(method) + " " + kernel + " kernel";
       const double worst = compare_rows(c, rows, got, exact_arithmetic(c) ? 1e-12 : 1e-9, what);
       std::cout << "[ gpu batch ] " << what << ": " << rows.size() << " rows, max rel diff vs "
                 << (order == 1 ? "dual" : "hyperdual") << " " << worst << "\n";
@@ -461,13 +512,18 @@ TEST(CudaBatch, AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
   expect_gpu_batch_agrees_row_by_row(sens::Method::rk87, 1);
 }
 
+// The thread kernel (one trajectory per thread) likewise.
+TEST(CudaBatch, TheThreadKernelAgreesWithDualAndHyperdualRowByRow) {
+  expect_gpu_batch_agrees_row_by_row(sens::Method::rk87, 4, "thread");
+}
+
 // The batch kernel compiled for Verner 9(8), against `dual` / `hyperdual` with that method.
 TEST(CudaBatch, Verner98AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
   expect_gpu_batch_agrees_row_by_row(sens::Method::verner98, 4);
 }
 
-// With the first step size given (no pow in the starting-step heuristic), two_body's trajectories
-// are the CPU's bit for bit: the same operations in the same order, IEEE double, no FMA.
+// With the first step size given (no starting-step heuristic at all), two_body's trajectories are
+// the CPU's bit for bit: the same operations in the same order, IEEE double, no FMA.
 TEST(CudaBatch, TwoBodyWithAGivenFirstStepIsTheCpuBitForBit) {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};

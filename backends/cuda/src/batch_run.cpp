@@ -9,12 +9,14 @@
 #include <mutex>
 #include <sens/backends/cuda_batch.hpp>
 #include <sens/error.hpp>
+#include <sens/integrator/methods.hpp>
 #include <thread>
 
 #include "batch_kernel.hpp"
 #include "buffers.hpp"
 #include "cuda_error.hpp"
 #include "device_state.hpp"
+#include "group_kernel.hpp"
 
 SENS_BEGIN_NAMESPACE
 namespace backends::cuda {
@@ -57,29 +59,59 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
   DeviceState& ds = device_state(cfg.device);
   std::lock_guard<std::mutex> lock(ds.mutex);
   check(cudaSetDevice(cfg.device), "cudaSetDevice");
-  const BatchModule& mod = ds.batch_module(d, order, rows.front().integrator.method);
+  const Method method = rows.front().integrator.method;
+  const bool group = cfg.kernel == BatchKernel::group;
+  const BatchModule& mod = ds.batch_module(d, order, method, group);
   const void* kernel = reinterpret_cast<const void*>(mod.kernel);
-
-  // The kernel uses no shared memory: all of the unified L1 for its local memory (the stages).
+  // Threads per trajectory, and the dynamic shared memory of a block: a group's workspace each
+  // (erk::workspace_size scalars of batch_parts doubles, the CPU's layout).
+  const int lanes = group ? cuda_kernels::group_lanes(order) : 1;
+  const int w = d.state_dim() + d.control_dim();
+  const long ws_scalars =
+      with_tableau(method, [&](auto tab) { return erk::workspace_size<decltype(tab)>(d.state_dim()); });
+  const std::size_t group_bytes =
+      static_cast<std::size_t>(ws_scalars) * static_cast<std::size_t>(cuda_kernels::batch_parts(w, order)) * 8;
+  int block = cfg.block;
+  if (group && block % lanes != 0)
+    throw Error(ErrorKind::invalid_input,
+                fmt::format("backend 'cuda': option batch_block = {} is not a multiple of the {} threads of a "
+                            "trajectory of the group kernel at order {}",
+                            block, lanes, order));
+  std::size_t smem = 0;
   std::string notes;
-  if (cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, 0) != cudaSuccess) {
+  if (group) {
+    // As many groups per block as the option asks for and the device's shared memory per block takes.
+    const auto per_block_max = static_cast<std::size_t>(ds.smem_per_block);
+    if (group_bytes > per_block_max)
+      throw Error(ErrorKind::unsupported,
+                  fmt::format("backend 'cuda': the group kernel of model '{}' at order {} needs {} bytes of shared "
+                              "memory per trajectory, more than the {} a block of device {} may have; option "
+                              "batch_kernel=thread runs it",
+                              d.name(), order, group_bytes, per_block_max, cfg.device));
+    while (static_cast<std::size_t>(block / lanes) * group_bytes > per_block_max) block -= lanes;
+    smem = static_cast<std::size_t>(block / lanes) * group_bytes;
+    check(cudaFuncSetAttribute(kernel, cudaFuncAttributeMaxDynamicSharedMemorySize, static_cast<int>(smem)),
+          "cudaFuncSetAttribute(sens_batch_group, max dynamic shared memory)");
+    if (block != cfg.block) notes += fmt::format("; block {} (shared memory)", block);
+  } else if (cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, 0) != cudaSuccess) {
+    // The thread kernel uses no shared memory: all of the unified L1 for its local memory.
     (void)cudaGetLastError();
     notes += "; L1 carve-out not set";
   }
   cudaFuncAttributes attr{};
   const bool have_attr = cudaFuncGetAttributes(&attr, kernel) == cudaSuccess;
   if (!have_attr) (void)cudaGetLastError();
-  if (have_attr && cfg.block > attr.maxThreadsPerBlock)
+  if (have_attr && block > attr.maxThreadsPerBlock)
     throw Error(ErrorKind::invalid_input,
                 fmt::format("backend 'cuda': option batch_block = {} is more than the batch kernel of model '{}' can "
                             "launch ({} threads a block with its {} registers a thread)",
-                            cfg.block, d.name(), attr.maxThreadsPerBlock, attr.numRegs));
+                            block, d.name(), attr.maxThreadsPerBlock, attr.numRegs));
   if (have_attr)
-    notes +=
-        fmt::format("; kernel: {} registers, {} bytes of local memory a thread", attr.numRegs, attr.localSizeBytes);
+    notes += fmt::format("; kernel: {} registers, {} bytes of local memory a thread, {} bytes of shared memory a block",
+                         attr.numRegs, attr.localSizeBytes, smem);
   int per_sm = cfg.blocks_per_sm;
   if (per_sm <= 0) {
-    if (cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, kernel, cfg.block, 0) != cudaSuccess) {
+    if (cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, kernel, block, smem) != cudaSuccess) {
       (void)cudaGetLastError();
       per_sm = 1;
       notes += "; occupancy unknown, 1 block per SM";
@@ -87,13 +119,13 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
     per_sm = std::max(1, per_sm);
   }
   const long long grid_max = static_cast<long long>(ds.sms) * per_sm;
-  const long long resident = grid_max * cfg.block;
+  const long long per_grid = grid_max * (block / lanes);  // trajectories in flight
 
   const int rd = batch::row_doubles(d), od = batch::out_doubles(d, order);
   std::size_t free_b = 0, total_b = 0;
   check(cudaMemGetInfo(&free_b, &total_b), "cudaMemGetInfo");
   const std::size_t budget = std::min<std::size_t>(free_b / 8, std::size_t{256} << 20);
-  const long long per_chunk = batch::chunk_rows(total, resident, batch::bytes_per_row(d, order), budget, cfg.chunk);
+  const long long per_chunk = batch::chunk_rows(total, per_grid, batch::bytes_per_row(d, order), budget, cfg.chunk);
   const std::vector<batch::Chunk> plan = batch::chunks(total, per_chunk);
   const auto chunks = static_cast<long long>(plan.size());
   const int nslots = chunks > 1 ? 2 : 1;
@@ -160,9 +192,10 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
       args.stats = reinterpret_cast<IntegrationStats*>(s.d_stats.get());
       args.next = reinterpret_cast<unsigned long long*>(s.d_next.get());
       void* params[] = {&args};
-      const long long grid = std::min(grid_max, (count + cfg.block - 1) / cfg.block);
-      check(cudaLaunchKernel(kernel, dim3(static_cast<unsigned>(grid)), dim3(static_cast<unsigned>(cfg.block)), params,
-                             0, st),
+      const long long per_block = block / lanes;  // trajectories a block runs at once
+      const long long grid = std::min(grid_max, (count + per_block - 1) / per_block);
+      check(cudaLaunchKernel(kernel, dim3(static_cast<unsigned>(grid)), dim3(static_cast<unsigned>(block)), params,
+                             smem, st),
             "cudaLaunchKernel(sens_batch)");
       check(cudaEventRecord(s.after_kernel.get(), st), "cudaEventRecord");
       check(cudaMemcpyAsync(s.h_out.get(), s.d_out.get(), n * od * sizeof(double), cudaMemcpyDeviceToHost, st),
@@ -186,11 +219,12 @@ void run_batch_on_device(const Dynamics& d, std::span<const Problem> rows, const
   }
   const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
   results.front().diagnostics.push_back(fmt::format(
-      "cuda batch: device {} ({}, sm_{}), order {}, {} rows in {} chunk(s) of at most {}, persistent kernel of {} "
-      "blocks x {} threads ({} per SM), GPU time {:.3f} ms (kernels {:.3f} ms incl. the rows' upload), host packing "
-      "and assembly {:.3f} ms, wall {:.3f} ms, module {} in {:.3f} s{}{}",
-      cfg.device, ds.name, ds.arch, order, total, chunks, per_chunk, grid_max, cfg.block, per_sm, gpu_ms, kernel_ms,
-      host_ms, wall_ms, mod.from_cache ? "from the disk cache" : "compiled", mod.compile_seconds, notes,
+      "cuda batch: device {} ({}, sm_{}), order {}, {} rows in {} chunk(s) of at most {}, {} kernel ({} thread(s) a "
+      "trajectory), persistent grid of {} blocks x {} threads ({} per SM), GPU time {:.3f} ms (kernels {:.3f} ms incl. "
+      "the rows' upload), host packing and assembly {:.3f} ms, wall {:.3f} ms, module {} in {:.3f} s{}{}",
+      cfg.device, ds.name, ds.arch, order, total, chunks, per_chunk, group ? "group" : "thread", lanes, grid_max, block,
+      per_sm, gpu_ms, kernel_ms, host_ms, wall_ms, mod.from_cache ? "from the disk cache" : "compiled",
+      mod.compile_seconds, notes,
       mod.cache_note.empty() ? std::string() : "; disk cache not written: " + mod.cache_note));
 }
 

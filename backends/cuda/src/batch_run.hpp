@@ -12,8 +12,12 @@
 SENS_BEGIN_NAMESPACE
 namespace backends::cuda {
 
+// The batch kernels (kernels/batch.cuh): a group of threads per trajectory, or one thread.
+enum class BatchKernel { group, thread };
+
 struct BatchConfig {
   int device = 0;
+  BatchKernel kernel = BatchKernel::group;
   int block = 128;        // threads per block (multiple of 32)
   int blocks_per_sm = 0;  // resident blocks per SM; 0: as many as the kernel's resources allow
   long long chunk = 0;    // rows per chunk; 0: batch::chunk_rows's choice

@@ -62,6 +62,10 @@ std::vector<OptionSpec> cuda_options() {
           {"batch", "gpu",
            "propagate_batch: gpu = one whole trajectory per GPU thread (orders 1 and 2; rows with times, wrt or "
            "record_mesh go to the CPU path); cpu = each row through this backend's propagation on CPU threads"},
+          {"batch_kernel", "group",
+           "the GPU batch kernel: group = a group of threads per trajectory (8 at order 1, 32 at order 2), its "
+           "workspace in shared memory; thread = one thread per trajectory, its workspace in local memory (the same "
+           "bits)"},
           {"batch_block", "128", "threads per block of the batch kernel (multiple of 32, <= 1024)"},
           {"batch_blocks_per_sm", "0",
            "resident blocks per SM of the persistent batch kernel (0: as many as its registers allow)"},
@@ -73,6 +77,7 @@ std::vector<OptionSpec> cuda_options() {
 class Backend final : public SensitivityBackend {
  public:
   Backend() : SensitivityBackend({cuda::name, cuda::description, {1, 2}, true, cuda_options()}) {}
+  void prepare(const Dynamics& d, const Problem& p) const override;
   Result run(const Dynamics& d, const Problem& p) const override;
   bool run_batch(const Dynamics& d, std::span<const Problem> rows, std::vector<Result>& results) const override;
 };
@@ -87,6 +92,7 @@ bool Backend::run_batch(const Dynamics& d, std::span<const Problem> rows, std::v
   if (opts.choice("batch", {"gpu", "cpu"}) == "cpu") return false;
   BatchConfig cfg;
   cfg.device = static_cast<int>(opts.integer("device", 0, 1023));
+  cfg.kernel = opts.choice("batch_kernel", {"group", "thread"}) == "group" ? BatchKernel::group : BatchKernel::thread;
   cfg.block = static_cast<int>(opts.integer("batch_block", 32, 1024));
   if (cfg.block % 32 != 0)
     throw Error(
@@ -97,6 +103,22 @@ bool Backend::run_batch(const Dynamics& d, std::span<const Problem> rows, std::v
   if (!device_available(nullptr, cfg.device)) return false;
   run_batch_on_device(d, rows, cfg, results);
   return true;
+}
+
+// The device's context (created once per process, DeviceState) and the model's per-step module
+// (compiled once, or read from the disk cache), before the clock of Result::seconds starts: a first
+// call in a process costs the context's creation (about 0.2 s on an H100) and, for a model never
+// compiled on this machine, NVRTC's compile; the propagation's `seconds` is its own. Without a
+// device it does nothing and run() says what is missing.
+void Backend::prepare(const Dynamics& d, const Problem& p) const {
+  const OptionValues opts(*this, p.options);
+  const int device = static_cast<int>(opts.integer("device", 0, 1023));
+  if (p.order < 1 || !device_available(nullptr, device)) return;
+  check_width(d);
+  DeviceState& ds = device_state(device);
+  const std::lock_guard<std::mutex> lock(ds.mutex);
+  check(cudaSetDevice(device), "cudaSetDevice");
+  (void)ds.module(d, p.order, p.integrator.method);
 }
 
 Result Backend::run(const Dynamics& d, const Problem& p) const {

@@ -50,23 +50,25 @@ const Module& DeviceState::module(const Dynamics& d, int order, Method method) {
   return m_modules.emplace(std::move(mkey), std::move(m)).first->second;
 }
 
-const BatchModule& DeviceState::batch_module(const Dynamics& d, int order, Method method) {
+const BatchModule& DeviceState::batch_module(const Dynamics& d, int order, Method method, bool group) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::string mkey =
-      fmt::format("{}|{}|{}|{}|", order, to_string(method), d.device_type_name(), d.state_dim() + d.control_dim());
+  const Kernels kind = group ? Kernels::batch_group : Kernels::batch_thread;
+  const char* kernel_name = group ? "sens_batch_group" : "sens_batch";
+  std::string mkey = fmt::format("{}|{}|{}|{}|{}|", kernel_name, order, to_string(method), d.device_type_name(),
+                                 d.state_dim() + d.control_dim());
   mkey += d.device_source();
   auto it = m_batch_modules.find(mkey);
   if (it != m_batch_modules.end()) return it->second;
-  Compiled c = compile(d, order, arch, false, true, Kernels::batch, method);
+  Compiled c = compile(d, order, arch, false, true, kind, method);
   BatchModule m;
   cudaError_t e = load(m, c.cubin);
   if (e != cudaSuccess && c.from_cache) {  // a stale or damaged cache entry: compile it again
     (void)cudaGetLastError();
-    c = compile(d, order, arch, false, false, Kernels::batch, method);
+    c = compile(d, order, arch, false, false, kind, method);
     e = load(m, c.cubin);
   }
   check(e, "cudaLibraryLoadData (batch kernel)");
-  check(cudaLibraryGetKernel(&m.kernel, m.library, "sens_batch"), "cudaLibraryGetKernel(sens_batch)");
+  check(cudaLibraryGetKernel(&m.kernel, m.library, kernel_name), "cudaLibraryGetKernel (batch kernel)");
   m.compile_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   m.from_cache = c.from_cache;
   m.cache_note = std::move(c.cache_note);
@@ -108,6 +110,7 @@ DeviceState& device_state(int device) {
   std::lock_guard<std::mutex> lock(registry_mutex);
   auto it = states->find(device);
   if (it != states->end()) return *it->second;
+  const auto t0 = std::chrono::steady_clock::now();
   int count = 0;
   const cudaError_t e = cudaGetDeviceCount(&count);
   if (e != cudaSuccess || count == 0 || device >= count) {
@@ -121,8 +124,11 @@ DeviceState& device_state(int device) {
   s->index = device;
   s->arch = prop.major * 10 + prop.minor;
   s->sms = std::max(1, prop.multiProcessorCount);
+  s->smem_per_block = static_cast<int>(std::max(prop.sharedMemPerBlockOptin, prop.sharedMemPerBlock));
   s->name = prop.name;
   s->fold_done = make_event(cudaEventDisableTiming);
+  check(cudaFree(nullptr), "cudaFree (creating the context)");
+  s->setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   DeviceState* raw = s.release();  // lives as long as the process
   states->emplace(device, raw);
   return *raw;

@@ -35,7 +35,7 @@ struct Module {
 // The batch kernel of one model, order and integration method (batch.cuh), loaded on the device.
 struct BatchModule {
   cudaLibrary_t library = nullptr;  // never unloaded
-  cudaKernel_t kernel = nullptr;
+  cudaKernel_t kernel = nullptr;    // sens_batch_group (a group of threads per trajectory) or sens_batch
   double compile_seconds = 0.0;
   bool from_cache = false;
   std::string cache_note;
@@ -69,8 +69,10 @@ struct Slot {
 class DeviceState {
  public:
   int index = 0;
-  int arch = 0;  // compute capability, e.g. 90
-  int sms = 1;   // streaming multiprocessors
+  int arch = 0;                   // compute capability, e.g. 90
+  int sms = 1;                    // streaming multiprocessors
+  int smem_per_block = 48 << 10;  // the most dynamic shared memory a block may ask for (opt-in)
+  double setup_seconds = 0.0;     // the runtime's start and the context's creation, once per process
   std::string name;
   std::mutex mutex;  // one propagation at a time per device
   DeviceBuffer acc;  // running product of the folds (D form)
@@ -80,7 +82,8 @@ class DeviceState {
   // A cached cubin that does not load is compiled again and rewritten.
   const Module& module(const Dynamics& d, int order, Method method = Method::rk87);
   // The batch kernel of a model for this device, compiled (or read from the disk cache) on first use.
-  const BatchModule& batch_module(const Dynamics& d, int order, Method method = Method::rk87);
+  // group: sens_batch_group's module, else sens_batch's.
+  const BatchModule& batch_module(const Dynamics& d, int order, Method method, bool group);
   // Batch slot k (stream and events created on first use); references stay valid.
   BatchSlot& batch_slot(int k);
   // The events of launch k of a propagation (reused by the next one); references stay valid.

@@ -134,10 +134,10 @@ std::string CudaExecutor::describe(const stepwise::DriverTimes& times) const {
       "cuda: device {} ({}, sm_{}), reduce {}, chunk {}, nsub {}, tail_nsub {}, block {}, streams {}, {} "
       "sub-trajectories, GPU time {:.3f} ms (step maps {:.3f}, chunks {:.3f}, fold incl. wait {:.3f}), host "
       "launch+harvest in the integration {:.3f} ms, tail after the state integration {:.3f} ms, module {} in {:.3f} "
-      "s{}",
+      "s, device set up once per process in {:.3f} s (both before the propagation, outside its seconds){}",
       m_cfg.device, m_ds.name, m_ds.arch, stepwise::reduce_name(o.reduce), o.chunk, o.nsub, o.tail_nsub, m_cfg.block,
       m_cfg.streams, m_subs, m_gpu_ms, m_step_ms, m_chunk_ms, m_fold_ms, times.handoff_ms, times.tail_ms,
-      m_mod.from_cache ? "from the disk cache" : "compiled", m_mod.compile_seconds,
+      m_mod.from_cache ? "from the disk cache" : "compiled", m_mod.compile_seconds, m_ds.setup_seconds,
       m_mod.cache_note.empty() ? std::string() : "; disk cache not written: " + m_mod.cache_note);
 }
 

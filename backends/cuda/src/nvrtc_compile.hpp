@@ -24,9 +24,9 @@ namespace backends::cuda {
 // maps in the 48 KB of static shared memory (docs/gpu.md, "Width").
 void check_width(const Dynamics& d);
 
-// Which module: the per-step kernels of the heterogeneous algorithm (step_maps.cuh), or the batch
-// kernel, one trajectory per thread (batch.cuh).
-enum class Kernels { step_maps, batch };
+// Which module: the per-step kernels of the heterogeneous algorithm (step_maps.cuh), or one of the
+// two batch kernels (batch.cuh): a group of threads per trajectory, or one thread.
+enum class Kernels { step_maps, batch_group, batch_thread };
 
 // The generated NVRTC source of the kernels for a model, order and integration method (the model
 // header and the kernels are included from it; SENS_CUDA_METHOD selects the tableau, so a module

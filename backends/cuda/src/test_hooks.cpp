@@ -70,13 +70,19 @@ long compile_only(const Dynamics& d, int order, int arch, std::string* log, bool
 }
 
 long compile_batch_only(const Dynamics& d, int order, int arch, std::string* log, bool verbose, Method method) {
-  Compiled c = compile(d, order, arch, verbose, true, Kernels::batch, method);
+  Compiled c = compile(d, order, arch, verbose, true, Kernels::batch_group, method);
+  if (log) *log = c.log;
+  return static_cast<long>(c.cubin.size());
+}
+
+long compile_thread_batch_only(const Dynamics& d, int order, int arch, std::string* log, bool verbose, Method method) {
+  Compiled c = compile(d, order, arch, verbose, true, Kernels::batch_thread, method);
   if (log) *log = c.log;
   return static_cast<long>(c.cubin.size());
 }
 
 std::string batch_kernel_source(const Dynamics& d, int order, Method method) {
-  return generate_source(d, order, Kernels::batch, method);
+  return generate_source(d, order, Kernels::batch_group, method);
 }
 
 }  // namespace backends::cuda

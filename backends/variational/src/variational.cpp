@@ -1,4 +1,6 @@
 #include <sens/backend_support.hpp>
+#include <sens/backends/dual.hpp>
+#include <sens/backends/hyperdual.hpp>
 #include <sens/backends/variational.hpp>
 #include <sens/diff/pointwise.hpp>
 #include <sens/error.hpp>
@@ -178,22 +180,16 @@ class Backend final : public SensitivityBackend {
     const OptionValues opts(*this, p.options);
     const bool explicit_rhs = opts.choice("rhs", {"directional", "explicit"}) == "explicit";
     if (p.order >= 1 && explicit_rhs) return run_explicit(d, p);
+    // rhs=directional: the forward-mode propagation of `dual` (order 1) and `hyperdual` (order 2),
+    // the same compiled code; order 0 is the state alone.
+    if (p.order == 1) return dual::propagate_in_duals(variational::name, d, p);
+    if (p.order == 2) return hyperdual::propagate_in_hyperduals(variational::name, d, p);
     Result r = make_result(d, p);
     PropagationMap map(variational::name, d, p, r);
-    const int ny = map.outputs(), w = map.inputs();
     const std::vector<double> z = map.nominal_inputs();
-    std::vector<double> y(static_cast<std::size_t>(ny)), jac, hess;
-    if (p.order == 0) {
-      map(z.data(), y.data());
-    } else if (p.order == 1) {
-      jac.resize(static_cast<std::size_t>(ny) * w);
-      diff::dual_jacobian(map, w, ny, z.data(), y.data(), jac.data());
-    } else {
-      jac.resize(static_cast<std::size_t>(ny) * w);
-      hess.resize(static_cast<std::size_t>(ny) * w * w);
-      diff::hyperdual_hessian(map, w, ny, z.data(), y.data(), jac.data(), hess.data());
-    }
-    map.store(r, y, p.order >= 1 ? &jac : nullptr, p.order == 2 ? &hess : nullptr, w);
+    std::vector<double> y(static_cast<std::size_t>(map.outputs()));
+    map(z.data(), y.data());
+    map.store(r, y, nullptr, nullptr, map.inputs());
     return r;
   }
 };

@@ -45,6 +45,13 @@ class SensitivityBackend {
   [[nodiscard]] const std::vector<OptionSpec>& options() const noexcept { return m_info.options; }
   [[nodiscard]] bool computes(int order) const noexcept;
 
+  // One-time setup a propagation needs that is not part of it (a GPU context, a compiled kernel
+  // module), called by sens::propagate and sens::propagate_batch after the checks and before the
+  // clock of Result::seconds starts, so that `seconds` is the propagation alone; a caller may call
+  // it first to pay that cost up front. It may be called many times and from several threads; the
+  // default does nothing. Throws sens::Error.
+  virtual void prepare(const Dynamics& dynamics, const Problem& problem) const;
+
  protected:
   explicit SensitivityBackend(BackendInfo info);
 

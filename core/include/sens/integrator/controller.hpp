@@ -98,9 +98,9 @@ SENS_HD inline double rejected_factor(double err, bool non_finite, const Integra
 //   h1 = (0.01 / max(d1, d2))^(1/(p+1))  (max(1e-6, 1e-3 h0) if max(d1, d2) <= 1e-15);
 //   h  = min(100 h0, h1).
 // Returns |h|; f0 = k (stage 0) must hold f(t0, x0). Uses y and stage 1 of k as scratch.
-template <class T = Rk87Tableau, class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs, class A = SerialAlgebra>
 SENS_HD inline double starting_step(Rhs& f, int n, int n_err, double t0, double dir, double h_cap, const S* x0,
-                                    const IntegratorOptions& opt, S* k, S* y, long& evals) {
+                                    const IntegratorOptions& opt, S* k, S* y, long& evals, const A& alg = A{}) {
   const S* f0 = k;
   double d0 = 0.0, d1 = 0.0;
   for (int i = 0; i < n_err; ++i) {
@@ -115,7 +115,7 @@ SENS_HD inline double starting_step(Rhs& f, int n, int n_err, double t0, double 
   double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
   h0 = detail::min_of(h0, h_cap);
 
-  for (int i = 0; i < n; ++i) y[i] = x0[i] + (dir * h0) * f0[i];
+  alg.axpy(n, x0, dir * h0, f0, y);
   S* f1 = k + n;
   f(t0 + dir * h0, static_cast<const S*>(y), f1);
   ++evals;

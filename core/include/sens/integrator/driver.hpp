@@ -94,9 +94,9 @@ SENS_HD inline bool stop(Integration<S>& it) {
 // when there is nothing to do (tf == t0) or f(t0, x0) is not finite (status non_finite). x0 may
 // be the last n scalars of `work` (the candidate's compensation, not written before the first
 // attempt).
-template <class T = Rk87Tableau, class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs, class A = SerialAlgebra>
 SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const S* x0, const IntegratorOptions& opt,
-                          S* work, Integration<S>& it) {
+                          S* work, Integration<S>& it, const A& alg = A{}) {
   it.st = IntegrationStats{};
   it.st.t_end = t0;
   it.t = t0;
@@ -110,10 +110,8 @@ SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const 
   it.xn = work + (T::stages + 2) * n;
   it.ec = work + (T::stages + 3) * n;
   it.en = work + (T::stages + 4) * n;
-  for (int i = 0; i < n; ++i) {
-    it.xc[i] = x0[i];
-    it.ec[i] = S(0.0);
-  }
+  alg.assign(n, x0, it.xc);
+  alg.zero(n, it.ec);
   if (tf == t0) return false;
 
   it.dir = tf > t0 ? 1.0 : -1.0;
@@ -127,7 +125,7 @@ SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const 
   }
   it.h = opt.initial_step > 0.0 ? detail::min_of(opt.initial_step, cap)
                                 : starting_step<T>(f, n, n_err, t0, it.dir, cap, static_cast<const S*>(it.xc), opt,
-                                                   it.k, it.y, it.st.rhs_evaluations);
+                                                   it.k, it.y, it.st.rhs_evaluations, alg);
   it.running = true;
   return true;
 }
@@ -136,8 +134,9 @@ SENS_HD inline bool begin(Rhs& f, int n, int n_err, double t0, double tf, const 
 // observer hears of it and the state moves on) or rejected (the size shrinks), or the end (tf
 // reached, underflow, too many steps, a non-finite value, the observer's stop). Returns
 // it.running. The outcomes are those of the top of this file.
-template <class T = Rk87Tableau, class S, class Rhs, class Observer>
-SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& opt, Integration<S>& it, Observer& obs) {
+template <class T = Rk87Tableau, class S, class Rhs, class Observer, class A = SerialAlgebra>
+SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& opt, Integration<S>& it, Observer& obs,
+                            const A& alg = A{}) {
   constexpr double eps = 2.220446049250313080847e-16;  // DBL_EPSILON
   IntegrationStats& st = it.st;
   const double t = it.t, h = it.h, dir = it.dir;
@@ -157,7 +156,7 @@ SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& o
   const double hs = last ? remaining : dir * h;
 
   stages_update<T>(f, n, t, hs, opt.compensated, static_cast<const S*>(it.xc), static_cast<const S*>(it.ec), it.xn,
-                   it.en, it.k, it.y);
+                   it.en, it.k, it.y, alg);
   st.rhs_evaluations += T::stages - 1;
   const double err = error_norm<T>(n, n_err, hs, static_cast<const S*>(it.xc), static_cast<const S*>(it.xn),
                                    static_cast<const S*>(it.k), opt);

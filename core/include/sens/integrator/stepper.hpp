@@ -113,10 +113,25 @@ SENS_HD_INLINE V row_sum(const V* __restrict__ k, int stride, int i) {
 // dual and hyper-dual stage combinations, most of the integrator's own time in an STM or STT run,
 // at the machine's vector width. (The plain double state keeps the direct loop: n components,
 // too few for a dispatched call to pay.)
+// Element i of the flat loops below (also what the GPU batch's group algebra computes per element).
+template <class T, int R>
+SENS_HD_INLINE double combine_element(int m, double h, const double* __restrict__ xf, const double* __restrict__ kf,
+                                      int i) {
+  return xf[i] + h * row_sum<T, R>(kf, m, i);
+}
+template <class T>
+SENS_HD_INLINE void compensated_element(int m, double h, const double* __restrict__ xf, const double* __restrict__ ef,
+                                        const double* __restrict__ kf, double* __restrict__ yf,
+                                        double* __restrict__ enf, int i) {
+  const double d = h * row_sum<T, T::stages>(kf, m, i) + ef[i];
+  yf[i] = xf[i] + d;
+  enf[i] = (xf[i] - yf[i]) + d;
+}
+
 template <class T, int R>
 SENS_HOST_CLONES SENS_HD inline void combine_flat(int m, double h, const double* __restrict__ xf,
                                                   const double* __restrict__ kf, double* __restrict__ yf) {
-  for (int i = 0; i < m; ++i) yf[i] = xf[i] + h * row_sum<T, R>(kf, m, i);
+  for (int i = 0; i < m; ++i) yf[i] = combine_element<T, R>(m, h, xf, kf, i);
 }
 template <class T>
 SENS_HOST_CLONES SENS_HD inline void increment_flat(int m, double h, const double* __restrict__ kf,
@@ -128,11 +143,7 @@ SENS_HOST_CLONES SENS_HD inline void compensated_update_flat(int m, double h, co
                                                              const double* __restrict__ ef,
                                                              const double* __restrict__ kf, double* __restrict__ yf,
                                                              double* __restrict__ enf) {
-  for (int i = 0; i < m; ++i) {
-    const double d = h * row_sum<T, T::stages>(kf, m, i) + ef[i];
-    yf[i] = xf[i] + d;
-    enf[i] = (xf[i] - yf[i]) + d;
-  }
+  for (int i = 0; i < m; ++i) compensated_element<T>(m, h, xf, ef, kf, yf, enf, i);
 }
 
 // y_i = x_i + h * row_sum_i over n components; on the flat double array when S is a sens scalar
@@ -193,12 +204,12 @@ SENS_HD inline void compensated_update(int n, double h, const S* __restrict__ x,
 }
 
 // Stages R..T::stages-1: input from row R of a, then k_R = f(t + c_R h, y).
-template <class T, int R, class S, class Rhs>
-SENS_HD inline void stages_from(Rhs& f, int n, double t, double h, const S* x, S* k, S* y) {
+template <class T, int R, class S, class Rhs, class A>
+SENS_HD inline void stages_from(Rhs& f, int n, double t, double h, const S* x, S* k, S* y, const A& alg) {
   if constexpr (R < T::stages) {
-    combine<T, R>(n, h, x, k, y);
+    alg.template combine<T, R>(n, h, x, k, y);
     f(t + T::c[R] * h, static_cast<const S*>(y), k + R * n);
-    stages_from<T, R + 1>(f, n, t, h, x, k, y);
+    stages_from<T, R + 1>(f, n, t, h, x, k, y, alg);
   }
 }
 
@@ -251,33 +262,63 @@ SENS_HD inline double error_norm(IntSeq<Q...>, int n, int n_err, double h, const
 
 }  // namespace detail
 
+// The algebra (Boost.Odeint's word) that runs the integrator's operations on whole vectors of n
+// scalars: where the loops of the stage combinations, the updates and the copies run. Every CPU
+// path uses SerialAlgebra, the loops above in the calling thread. The GPU batch spreads the same
+// operations, element by element, over the threads of a group that share one workspace
+// (backends/cuda/kernels/group_kernel.hpp), so both compute the same bits. An algebra provides
+// combine<T, R>, compensated_update<T>, assign, zero and axpy with SerialAlgebra's signatures.
+struct SerialAlgebra {
+  template <class T, int R, class S>
+  SENS_HD void combine(int n, double h, const S* x, const S* k, S* y) const {
+    detail::combine<T, R>(n, h, x, k, y);
+  }
+  template <class T, class S>
+  SENS_HD void compensated_update(int n, double h, const S* x, const S* e, const S* k, S* x_new, S* e_new) const {
+    detail::compensated_update<T>(n, h, x, e, k, x_new, e_new);
+  }
+  template <class S>
+  SENS_HD void assign(int n, const S* from, S* to) const {
+    for (int i = 0; i < n; ++i) to[i] = from[i];
+  }
+  template <class S>
+  SENS_HD void zero(int n, S* to) const {
+    for (int i = 0; i < n; ++i) to[i] = S(0.0);
+  }
+  // y_i = x_i + a f_i (the starting step's probe).
+  template <class S>
+  SENS_HD void axpy(int n, const S* x, double a, const S* f, S* y) const {
+    for (int i = 0; i < n; ++i) y[i] = x[i] + a * f[i];
+  }
+};
+
 // Stages 1..T::stages-1 and the propagated solution x_new = x + h sum_s b_s k_s, given k = f(t, x)
 // in stage 0. k holds T::stages * n scalars, y n scalars (the stage state).
-template <class T = Rk87Tableau, class S, class Rhs>
-SENS_HD inline void stages(Rhs& f, int n, double t, double h, const S* x, S* x_new, S* k, S* y) {
-  detail::stages_from<T, 1>(f, n, t, h, x, k, y);
-  detail::combine<T, T::stages>(n, h, x, k, x_new);
+template <class T = Rk87Tableau, class S, class Rhs, class A = SerialAlgebra>
+SENS_HD inline void stages(Rhs& f, int n, double t, double h, const S* x, S* x_new, S* k, S* y, const A& alg = A{}) {
+  detail::stages_from<T, 1>(f, n, t, h, x, k, y, alg);
+  alg.template combine<T, T::stages>(n, h, x, k, x_new);
 }
 
 // The same stages, then the compensated propagated solution (detail::compensated_update): x_new =
 // x + (h sum_s b_s k_s + e), e_new its rounding error. e, e_new: n scalars each (e = 0 at the
 // start of an integration).
-template <class T = Rk87Tableau, class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs, class A = SerialAlgebra>
 SENS_HD inline void stages_compensated(Rhs& f, int n, double t, double h, const S* x, const S* e, S* x_new, S* e_new,
-                                       S* k, S* y) {
-  detail::stages_from<T, 1>(f, n, t, h, x, k, y);
-  detail::compensated_update<T>(n, h, x, e, k, x_new, e_new);
+                                       S* k, S* y, const A& alg = A{}) {
+  detail::stages_from<T, 1>(f, n, t, h, x, k, y, alg);
+  alg.template compensated_update<T>(n, h, x, e, k, x_new, e_new);
 }
 
 // One step with or without compensation (IntegratorOptions::compensated); e_new = 0 without.
-template <class T = Rk87Tableau, class S, class Rhs>
+template <class T = Rk87Tableau, class S, class Rhs, class A = SerialAlgebra>
 SENS_HD inline void stages_update(Rhs& f, int n, double t, double h, bool compensated, const S* x, const S* e, S* x_new,
-                                  S* e_new, S* k, S* y) {
+                                  S* e_new, S* k, S* y, const A& alg = A{}) {
   if (compensated) {
-    stages_compensated<T>(f, n, t, h, x, e, x_new, e_new, k, y);
+    stages_compensated<T>(f, n, t, h, x, e, x_new, e_new, k, y, alg);
   } else {
-    stages<T>(f, n, t, h, x, x_new, k, y);
-    for (int i = 0; i < n; ++i) e_new[i] = S(0.0);
+    stages<T>(f, n, t, h, x, x_new, k, y, alg);
+    alg.zero(n, e_new);
   }
 }
 
@@ -296,7 +337,7 @@ SENS_HD inline double error_norm(int n, int n_err, double h, const S* x, const S
 template <class T = Rk87Tableau, class S, class Rhs>
 SENS_HD inline void step_increment(Rhs& f, int n, double t, double h, const S* x, S* dx, S* k, S* y) {
   f(t, x, k);
-  detail::stages_from<T, 1>(f, n, t, h, x, k, y);
+  detail::stages_from<T, 1>(f, n, t, h, x, k, y, SerialAlgebra{});
   detail::increment<T>(n, h, k, dx);
 }
 

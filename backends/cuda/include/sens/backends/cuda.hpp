@@ -69,10 +69,13 @@ std::string kernel_source(const Dynamics& dynamics, int order, Method method = M
 long compile_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr, bool verbose = false,
                   Method method = Method::rk87);
 
-// The same for the batch kernel (one trajectory per thread, run_batch; kernels/batch.cuh), and its
-// generated source.
+// The same for the batch kernels (run_batch; kernels/batch.cuh): the group kernel (the default, a
+// group of threads per trajectory) and its generated source, and the thread kernel (one thread per
+// trajectory).
 long compile_batch_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr, bool verbose = false,
                         Method method = Method::rk87);
+long compile_thread_batch_only(const Dynamics& dynamics, int order, int arch, std::string* log = nullptr,
+                               bool verbose = false, Method method = Method::rk87);
 std::string batch_kernel_source(const Dynamics& dynamics, int order, Method method = Method::rk87);
 
 }  // namespace cuda

@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <sens/backend.hpp>
+#include <string_view>
 
 SENS_BEGIN_NAMESPACE
 namespace backends::dual {
@@ -18,6 +19,11 @@ inline constexpr const char* name = "dual";
 inline constexpr const char* description =
     "forward-mode dual numbers through the whole propagation (exact STM and dxf/du)";
 [[nodiscard]] std::unique_ptr<SensitivityBackend> create();
+
+// The propagation itself (order 1, the problem checked and resolved as for run()), its messages
+// naming `backend`: what `dual` runs, and what `variational` with rhs=directional runs at order 1
+// (one compiled copy of the Dual<w> propagation for both).
+[[nodiscard]] Result propagate_in_duals(std::string_view backend, const Dynamics& d, const Problem& p);
 
 }  // namespace backends::dual
 SENS_END_NAMESPACE

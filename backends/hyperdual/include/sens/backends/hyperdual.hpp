@@ -15,6 +15,7 @@
 
 #include <memory>
 #include <sens/backend.hpp>
+#include <string_view>
 
 SENS_BEGIN_NAMESPACE
 namespace backends::hyperdual {
@@ -23,6 +24,12 @@ inline constexpr const char* name = "hyperdual";
 inline constexpr const char* description =
     "hyper-dual numbers through the whole propagation (exact STM and STT; mode=vector|pairs)";
 [[nodiscard]] std::unique_ptr<SensitivityBackend> create();
+
+// The propagation itself (orders 1 and 2, the problem checked and resolved as for run()), its
+// messages naming `backend`: what `hyperdual` runs (pairs: mode=pairs), and what `variational`
+// with rhs=directional runs at order 2 (one compiled copy of the HyperDual<w> propagation).
+[[nodiscard]] Result propagate_in_hyperduals(std::string_view backend, const Dynamics& d, const Problem& p,
+                                             bool pairs = false);
 
 }  // namespace backends::hyperdual
 SENS_END_NAMESPACE
