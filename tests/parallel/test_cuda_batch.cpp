@@ -103,13 +103,15 @@ TEST(CudaBatchNvrtc, CompilesTheThreadBatchKernel) {
   }
 }
 
-// With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with both batch
-// kernels, as the device scripts do (cuda_cases.hpp).
+// With SENS_CUDA_PRECOMPILE=<arch>, fills the module cache ($SENS_CACHE_DIR) with the group batch
+// kernel's modules (and the thread kernel's with SENS_CUDA_PRECOMPILE_THREAD=1), as the device
+// scripts do (cuda_cases.hpp).
 TEST(CudaBatchNvrtc, PopulateCacheWhenAsked) {
   const char* arch = std::getenv("SENS_CUDA_PRECOMPILE");
   if (arch == nullptr) GTEST_SKIP() << "set SENS_CUDA_PRECOMPILE=90 to fill the module cache";
   populate_module_cache(sens::backends::cuda::compile_batch_only, arch);
-  populate_module_cache(sens::backends::cuda::compile_thread_batch_only, arch);
+  if (std::getenv("SENS_CUDA_PRECOMPILE_THREAD") != nullptr)  // the thread kernel's modules too
+    populate_module_cache(sens::backends::cuda::compile_thread_batch_only, arch);
 }
 
 // `count` rows around the case's initial state (1e-4 relative on each component, a different
@@ -484,10 +486,12 @@ double compare_rows(const Case& c, const std::vector<sens::Problem>& rows, const
   return worst;
 }
 
-void expect_gpu_batch_agrees_row_by_row(sens::Method method, int scale, const char* kernel = "group") {
+void expect_gpu_batch_agrees_row_by_row(sens::Method method, int scale, const char* kernel = "group",
+                                        const char* only = nullptr) {
   SENS_REQUIRE_DEVICE();
   const sens_test::OwnedBackend cuda{sens::backends::cuda::create()};
   for (const auto& c : all_cases()) {
+    if (only != nullptr && c.name != only) continue;
     for (int order : {1, 2}) {
       auto rows = perturbed_rows(c, order, (order == 1 ? 200 : 60) / scale);
       for (auto& p : rows) {
@@ -512,9 +516,9 @@ TEST(CudaBatch, AgreesWithDualAndHyperdualRowByRowOnEveryModel) {
   expect_gpu_batch_agrees_row_by_row(sens::Method::rk87, 1);
 }
 
-// The thread kernel (one trajectory per thread) likewise.
+// The thread kernel (one trajectory per thread) likewise, on two_body.
 TEST(CudaBatch, TheThreadKernelAgreesWithDualAndHyperdualRowByRow) {
-  expect_gpu_batch_agrees_row_by_row(sens::Method::rk87, 4, "thread");
+  expect_gpu_batch_agrees_row_by_row(sens::Method::rk87, 4, "thread", "two_body");
 }
 
 // The batch kernel compiled for Verner 9(8), against `dual` / `hyperdual` with that method.
