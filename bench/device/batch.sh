@@ -78,7 +78,7 @@ timeout ${BATCH_BENCH_TIMEOUT:-300} ./bin/sens_batch_bench --sizes=$sizes --orde
 echo "throughput done after ${SECONDS} s"
 ncu_bin=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu /usr/local/cuda/bin/ncu 2>/dev/null | head -n 1)
 for order in 1 2; do
-  for kernel in group thread; do
+  for kernel in ${NCU_KERNELS:-group thread}; do
     # The warm-up call launches first (64 rows); the timed batch of 10^4 rows is the second launch.
     timeout ${NCU_TIMEOUT:-90} "$ncu_bin" --clock-control none --target-processes all -k regex:sens_batch \
       --launch-skip 1 -c 1 --section SpeedOfLight --section MemoryWorkloadAnalysis --section Occupancy \

@@ -603,3 +603,24 @@ TEST(ErkDriver, InvalidArgumentsThrowNamingTheValue) {
 }
 
 }  // namespace
+
+namespace {
+
+// A NaN in one component's error estimate makes the step's norm NaN, whichever component it is in
+// (a later finite ratio used to replace it, so a step of Verner 9(8), whose last stage feeds only
+// the estimate, could be accepted with a NaN there).
+TEST(ErkStepper, ANanInAnyComponentsEstimateMakesTheNormNan) {
+  using sens::Rk87Tableau;
+  constexpr int n = 3;
+  for (int bad = 0; bad < n; ++bad) {
+    double k[Rk87Tableau::stages * n], x[n] = {1.0, 2.0, 3.0}, xn[n] = {1.0, 2.0, 3.0};
+    for (int s = 0; s < Rk87Tableau::stages; ++s)
+      for (int i = 0; i < n; ++i) k[s * n + i] = 1.0 + 0.1 * s + 0.01 * i;
+    k[Rk87Tableau::e_cols[0] * n + bad] = std::numeric_limits<double>::quiet_NaN();
+    sens::IntegratorOptions opt;
+    const double err = sens::erk::error_norm<Rk87Tableau>(n, n, 0.1, x, xn, k, opt);
+    EXPECT_TRUE(std::isnan(err)) << "NaN in component " << bad << ", norm " << err;
+  }
+}
+
+}  // namespace

@@ -61,35 +61,58 @@ struct Lanes {
   SENS_HD void each(F&& f) const {
     f(lane);
   }
+  // Whether `ok` holds on every lane of the group (each lane its own).
+  SENS_HD bool all(bool ok) const { return __all_sync(mask, ok) != 0; }
+  // erk::detail::max_or_nan over the group's lanes, on every lane.
+  SENS_HD double max_or_nan(double v) const {
+#pragma unroll
+    for (int d = G / 2; d > 0; d /= 2) v = erk::detail::max_or_nan(v, __shfl_xor_sync(mask, v, d, G));
+    return v;
+  }
 #else
   SENS_HD void sync() const {}
   template <class F>
   SENS_HD void each(F&& f) const {
     for (int l = 0; l < G; ++l) f(l);
   }
+  SENS_HD bool all(bool ok) const { return ok; }           // `ok` gathered over every lane by each()
+  SENS_HD double max_or_nan(double v) const { return v; }  // likewise
 #endif
 };
 
-// erk's vector operations spread over the lanes, element by element (erk::SerialAlgebra).
-template <int G>
+// erk's vector operations spread over the lanes, element by element (erk::SerialAlgebra). N is the
+// state dimension (the driver's n): the loops over a lane's elements have compile-time trip counts
+// and unroll, so that a lane's independent element sums are in flight together.
+template <int N, int G>
 struct GroupAlgebra {
   Lanes<G> lanes;
 
+  // f(i) for the elements i = l, l + G, ... < M of lane l.
+  template <int M, class F>
+  SENS_HD void elements(int l, F&& f) const {
+#if defined(__CUDA_ARCH__)
+#pragma unroll
+#endif
+    for (int q = 0; q < (M + G - 1) / G; ++q) {
+      const int i = l + q * G;
+      if (i < M) f(i);
+    }
+  }
+
   template <class T, int R, class S>
-  SENS_HD void combine(int n, double h, const S* x, const S* k, S* y) const {
-    const int m = n * FlatParts<S>::value;
+  SENS_HD void combine(int, double h, const S* x, const S* k, S* y) const {
+    constexpr int m = N * FlatParts<S>::value;
     const double* xf = reinterpret_cast<const double*>(x);
     const double* kf = reinterpret_cast<const double*>(k);
     double* yf = reinterpret_cast<double*>(y);
     lanes.sync();
-    lanes.each([&](int l) {
-      for (int i = l; i < m; i += G) yf[i] = erk::detail::combine_element<T, R>(m, h, xf, kf, i);
-    });
+    lanes.each(
+        [&](int l) { elements<m>(l, [&](int i) { yf[i] = erk::detail::combine_element<T, R>(m, h, xf, kf, i); }); });
     lanes.sync();
   }
   template <class T, class S>
-  SENS_HD void compensated_update(int n, double h, const S* x, const S* e, const S* k, S* x_new, S* e_new) const {
-    const int m = n * FlatParts<S>::value;
+  SENS_HD void compensated_update(int, double h, const S* x, const S* e, const S* k, S* x_new, S* e_new) const {
+    constexpr int m = N * FlatParts<S>::value;
     const double* xf = reinterpret_cast<const double*>(x);
     const double* ef = reinterpret_cast<const double*>(e);
     const double* kf = reinterpret_cast<const double*>(k);
@@ -97,37 +120,53 @@ struct GroupAlgebra {
     double* enf = reinterpret_cast<double*>(e_new);
     lanes.sync();
     lanes.each([&](int l) {
-      for (int i = l; i < m; i += G) erk::detail::compensated_element<T>(m, h, xf, ef, kf, yf, enf, i);
+      elements<m>(l, [&](int i) { erk::detail::compensated_element<T>(m, h, xf, ef, kf, yf, enf, i); });
     });
     lanes.sync();
   }
   template <class S>
-  SENS_HD void assign(int n, const S* from, S* to) const {
-    const int m = n * FlatParts<S>::value;
+  SENS_HD void assign(int, const S* from, S* to) const {
+    constexpr int m = N * FlatParts<S>::value;
     const double* ff = reinterpret_cast<const double*>(from);
     double* tf = reinterpret_cast<double*>(to);
     lanes.sync();
-    lanes.each([&](int l) {
-      for (int i = l; i < m; i += G) tf[i] = ff[i];
-    });
+    lanes.each([&](int l) { elements<m>(l, [&](int i) { tf[i] = ff[i]; }); });
     lanes.sync();
   }
   template <class S>
-  SENS_HD void zero(int n, S* to) const {
+  SENS_HD void zero(int, S* to) const {
     lanes.sync();
-    lanes.each([&](int l) {
-      for (int i = l; i < n; i += G) to[i] = S(0.0);
-    });
+    lanes.each([&](int l) { elements<N>(l, [&](int i) { to[i] = S(0.0); }); });
     lanes.sync();
   }
   // By components with S's own operators, as erk::SerialAlgebra::axpy.
   template <class S>
-  SENS_HD void axpy(int n, const S* x, double a, const S* f, S* y) const {
+  SENS_HD void axpy(int, const S* x, double a, const S* f, S* y) const {
     lanes.sync();
+    lanes.each([&](int l) { elements<N>(l, [&](int i) { y[i] = x[i] + a * f[i]; }); });
+    lanes.sync();
+  }
+  // Each lane its components' ratios, then the group's NaN-keeping max (the serial norm's value:
+  // a max does not depend on the order).
+  template <class T, class S>
+  SENS_HD double error_norm(int n, int n_err, double h, const S* x, const S* x_new, const S* k,
+                            const IntegratorOptions& opt) const {
+    double norm = 0.0;
     lanes.each([&](int l) {
-      for (int i = l; i < n; i += G) y[i] = x[i] + a * f[i];
+      for (int i = l; i < n_err; i += G)
+        norm = erk::detail::max_or_nan(
+            norm, erk::detail::error_ratio<T>(erk::detail::make_int_seq<T::e_nnz>{}, n, i, h, x, x_new, k, opt));
     });
-    lanes.sync();
+    return lanes.max_or_nan(norm);
+  }
+  // Each lane checks its elements; the group votes (a read only: no barrier needed before it).
+  template <class S>
+  SENS_HD bool parts_finite(int, const S* v) const {
+    constexpr int m = N * FlatParts<S>::value;
+    const double* vf = reinterpret_cast<const double*>(v);
+    bool ok = true;
+    lanes.each([&](int l) { elements<m>(l, [&](int i) { ok = ok && ::sens::detail::is_finite(vf[i]); }); });
+    return lanes.all(ok);
   }
 };
 
@@ -223,7 +262,7 @@ struct GroupWorker {
   const double* row = nullptr;
 
   SENS_HD GroupRhs<Model, N, W, ORDER, G> rhs() const { return {lanes, row + N, row + W}; }
-  SENS_HD GroupAlgebra<G> algebra() const { return {lanes}; }
+  SENS_HD GroupAlgebra<N, G> algebra() const { return {lanes}; }
 
   // Seeds row r (x0 with every input on its own slot, as diff::seed with Seeds::all(W)) into the
   // last N scalars of the workspace and starts its integration; false when it ends at once.

@@ -66,7 +66,9 @@ std::vector<OptionSpec> cuda_options() {
            "the GPU batch kernel: group = a group of threads per trajectory (8 at order 1, 32 at order 2), its "
            "workspace in shared memory; thread = one thread per trajectory, its workspace in local memory (the same "
            "bits)"},
-          {"batch_block", "128", "threads per block of the batch kernel (multiple of 32, <= 1024)"},
+          {"batch_block", "0",
+           "threads per block of the batch kernel (a multiple of 32, <= 1024; 0: one warp for the group kernel, so "
+           "that shared memory holds the most trajectories per SM, 128 for the thread kernel)"},
           {"batch_blocks_per_sm", "0",
            "resident blocks per SM of the persistent batch kernel (0: as many as its registers allow)"},
           {"batch_chunk", "0",
@@ -93,7 +95,8 @@ bool Backend::run_batch(const Dynamics& d, std::span<const Problem> rows, std::v
   BatchConfig cfg;
   cfg.device = static_cast<int>(opts.integer("device", 0, 1023));
   cfg.kernel = opts.choice("batch_kernel", {"group", "thread"}) == "group" ? BatchKernel::group : BatchKernel::thread;
-  cfg.block = static_cast<int>(opts.integer("batch_block", 32, 1024));
+  cfg.block = static_cast<int>(opts.integer("batch_block", 0, 1024));
+  if (cfg.block == 0) cfg.block = cfg.kernel == BatchKernel::group ? 32 : 128;
   if (cfg.block % 32 != 0)
     throw Error(
         ErrorKind::invalid_input,

@@ -158,11 +158,11 @@ SENS_HD inline bool attempt(Rhs& f, int n, int n_err, const IntegratorOptions& o
   stages_update<T>(f, n, t, hs, opt.compensated, static_cast<const S*>(it.xc), static_cast<const S*>(it.ec), it.xn,
                    it.en, it.k, it.y, alg);
   st.rhs_evaluations += T::stages - 1;
-  const double err = error_norm<T>(n, n_err, hs, static_cast<const S*>(it.xc), static_cast<const S*>(it.xn),
-                                   static_cast<const S*>(it.k), opt);
+  const double err = alg.template error_norm<T>(n, n_err, hs, static_cast<const S*>(it.xc),
+                                                static_cast<const S*>(it.xn), static_cast<const S*>(it.k), opt);
   const double h_used = detail::magnitude(hs);
   if (err <= 1.0 && detail::values_finite(n, it.xn)) {  // accepted (false for NaN)
-    if (!detail::parts_finite(n, it.xn)) {              // finite values, non-finite derivative parts
+    if (!alg.parts_finite(n, it.xn)) {                  // finite values, non-finite derivative parts
       st.status = IntegrationStatus::non_finite;
       return detail::stop(it);
     }

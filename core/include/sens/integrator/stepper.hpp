@@ -247,16 +247,25 @@ SENS_HD inline bool parts_finite(int n, const S* v) {
 
 // The scaled max-norm of the embedded error estimate (the top of this file), over the first
 // n_err components and from real parts only. NaN if any part of it is NaN.
+// |est_i| / scale_i for component i (0 where the estimate is 0).
 template <class T, class S, int... Q>
-SENS_HD inline double error_norm(IntSeq<Q...>, int n, int n_err, double h, const S* x, const S* x_new, const S* k,
+SENS_HD_INLINE double error_ratio(IntSeq<Q...>, int n, int i, double h, const S* x, const S* x_new, const S* k,
+                                  const IntegratorOptions& opt) {
+  const double est = h * (... + (error_weight<T, Q>() * value(k[T::e_cols[Q] * n + i])));
+  const double scale = opt.atol + opt.rtol * max_of(magnitude(value(x[i])), magnitude(value(x_new[i])));
+  return est == 0.0 ? 0.0 : magnitude(est) / scale;
+}
+// The larger of two ratios, NaN if either is NaN: a max that a NaN cannot leave, whatever the
+// order (so that a split norm is the serial one).
+SENS_HD_INLINE double max_or_nan(double norm, double ratio) {
+  if (norm != norm) return norm;
+  return ratio <= norm ? norm : ratio;  // also picks up a NaN ratio
+}
+template <class T, class S, int... Q>
+SENS_HD inline double error_norm(IntSeq<Q...> q, int n, int n_err, double h, const S* x, const S* x_new, const S* k,
                                  const IntegratorOptions& opt) {
   double norm = 0.0;
-  for (int i = 0; i < n_err; ++i) {
-    const double est = h * (... + (error_weight<T, Q>() * value(k[T::e_cols[Q] * n + i])));
-    const double scale = opt.atol + opt.rtol * max_of(magnitude(value(x[i])), magnitude(value(x_new[i])));
-    const double ratio = est == 0.0 ? 0.0 : magnitude(est) / scale;
-    if (!(ratio <= norm)) norm = ratio;  // also picks up a NaN, which then sticks
-  }
+  for (int i = 0; i < n_err; ++i) norm = max_or_nan(norm, error_ratio<T>(q, n, i, h, x, x_new, k, opt));
   return norm;
 }
 
@@ -267,7 +276,8 @@ SENS_HD inline double error_norm(IntSeq<Q...>, int n, int n_err, double h, const
 // path uses SerialAlgebra, the loops above in the calling thread. The GPU batch spreads the same
 // operations, element by element, over the threads of a group that share one workspace
 // (backends/cuda/kernels/group_kernel.hpp), so both compute the same bits. An algebra provides
-// combine<T, R>, compensated_update<T>, assign, zero and axpy with SerialAlgebra's signatures.
+// combine<T, R>, compensated_update<T>, assign, zero, axpy, parts_finite and error_norm<T> with
+// SerialAlgebra's signatures.
 struct SerialAlgebra {
   template <class T, int R, class S>
   SENS_HD void combine(int n, double h, const S* x, const S* k, S* y) const {
@@ -289,6 +299,17 @@ struct SerialAlgebra {
   template <class S>
   SENS_HD void axpy(int n, const S* x, double a, const S* f, S* y) const {
     for (int i = 0; i < n; ++i) y[i] = x[i] + a * f[i];
+  }
+  // Whether every part (value and derivatives) of v[0..n) is finite.
+  template <class S>
+  SENS_HD bool parts_finite(int n, const S* v) const {
+    return detail::parts_finite(n, v);
+  }
+  // The scaled error norm of a step (error_norm below).
+  template <class T, class S>
+  SENS_HD double error_norm(int n, int n_err, double h, const S* x, const S* x_new, const S* k,
+                            const IntegratorOptions& opt) const {
+    return detail::error_norm<T>(detail::make_int_seq<T::e_nnz>{}, n, n_err, h, x, x_new, k, opt);
   }
 };
 
