@@ -262,9 +262,11 @@ TEST(Cuda, HundredRevolutionsOfTheSeedOrbit) {
               << (order == 2 ? max_rel_diff(rs.stt, ref.stt) : 0.0) << "; tree: stm " << max_rel_diff(rt.stm, ref.stm)
               << " stt " << (order == 2 ? max_rel_diff(rt.stt, ref.stt) : 0.0) << "\n";
     for (const auto& d : rc.diagnostics) std::cout << "[ diag ] " << d << "\n";
-    // The target is 1e-12; `dual` itself is 4.7e-12 from a quad-precision product on this mesh
-    // (docs/gpu.md, "Accuracy"), so the agreement is bounded by the two methods' own rounding.
-    expect_same(rc, ref, order == 1 ? 1e-11 : 5e-11, "100 revolutions, order " + std::to_string(order));
+    // The same discrete map composed in another order: rounding, which every step commits anew, so
+    // the bound is validate's, 16 eps per step (14218 steps: 5.1e-11); `dual` itself is a few 1e-12
+    // from a quad-precision product on this mesh (docs/gpu.md, "Accuracy").
+    const double rounding = 16.0 * 2.220446049250313e-16 * static_cast<double>(ref.steps);
+    expect_same(rc, ref, rounding, "100 revolutions, order " + std::to_string(order));
     // The GPU's chunk and fold kernels do the CPU's arithmetic entry by entry, and the default
     // nsub of both backends are multiples of 16, so the chunks are the same: bit for bit `parallel`.
     const sens_test::OwnedBackend par{sens::backends::parallel::create()};

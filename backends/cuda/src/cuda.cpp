@@ -108,24 +108,8 @@ bool Backend::run_batch(const Dynamics& d, std::span<const Problem> rows, std::v
   return true;
 }
 
-// The device's context (created once per process, DeviceState) and the model's per-step module
-// (compiled once, or read from the disk cache), before the clock of Result::seconds starts: a first
-// call in a process costs the context's creation (about 0.2 s on an H100) and, for a model never
-// compiled on this machine, NVRTC's compile; the propagation's `seconds` is its own. Without a
-// device it does nothing and run() says what is missing.
-void Backend::prepare(const Dynamics& d, const Problem& p) const {
-  const OptionValues opts(*this, p.options);
-  const int device = static_cast<int>(opts.integer("device", 0, 1023));
-  if (p.order < 1 || !device_available(nullptr, device)) return;
-  check_width(d);
-  DeviceState& ds = device_state(device);
-  const std::lock_guard<std::mutex> lock(ds.mutex);
-  check(cudaSetDevice(device), "cudaSetDevice");
-  (void)ds.module(d, p.order, p.integrator.method);
-}
-
-Result Backend::run(const Dynamics& d, const Problem& p) const {
-  const OptionValues opts(*this, p.options);
+// The options of a propagation.
+CudaConfig config_of(const OptionValues& opts, const Problem& p) {
   CudaConfig cfg;
   // nsub and tail_nsub multiples of 16, and hand-offs at multiples of 16: the chunks of 16 steps
   // are those of `parallel`, and so are the bits.
@@ -136,6 +120,37 @@ Result Backend::run(const Dynamics& d, const Problem& p) const {
                 fmt::format("backend 'cuda': option block must be a multiple of 32, but {} was given", cfg.block));
   cfg.streams = static_cast<int>(opts.integer("streams", 1, 32));
   cfg.device = static_cast<int>(opts.integer("device", 0, 1023));
+  return cfg;
+}
+
+// The device's context (created once per process, DeviceState), the model's per-step module
+// (compiled once, or read from the disk cache) and the buffers, before the clock of Result::seconds
+// starts: a first call in a process costs the context's creation (0.12 s on an H200) and, for a
+// model never compiled on this machine, NVRTC's compile; the propagation's `seconds` is its own.
+// Without a device it does nothing and run() says what is missing.
+void Backend::prepare(const Dynamics& d, const Problem& p) const {
+  const OptionValues opts(*this, p.options);
+  const int device = static_cast<int>(opts.integer("device", 0, 1023));
+  if (p.order < 1 || !device_available(nullptr, device)) return;
+  check_width(d);
+  const CudaConfig cfg = config_of(opts, p);
+  DeviceState& ds = device_state(device);
+  const std::lock_guard<std::mutex> lock(ds.mutex);
+  check(cudaSetDevice(device), "cudaSetDevice");
+  const Module& mod = ds.module(d, p.order, p.integrator.method);
+  // The module's kernels loaded (the runtime loads them lazily, at their first launch) and the
+  // stream slots' buffers sized for this problem, as the propagation's executor will want them.
+  for (const cudaKernel_t k : {mod.step, mod.reduce, mod.chunks, mod.fold}) {
+    cudaFuncAttributes attr{};
+    check(cudaFuncGetAttributes(&attr, reinterpret_cast<const void*>(k)), "cudaFuncGetAttributes");
+  }
+  const CudaExecutor sized(ds, mod, d, p, cfg);
+  check(cudaDeviceSynchronize(), "cudaDeviceSynchronize");
+}
+
+Result Backend::run(const Dynamics& d, const Problem& p) const {
+  const OptionValues opts(*this, p.options);
+  const CudaConfig cfg = config_of(opts, p);
   check_width(d);
 
   DeviceState& ds = device_state(cfg.device);
