@@ -1,4 +1,4 @@
-// The models of the integrator tests (test_rk87.cpp, test_integrator_methods.cpp): the two-body
+// The models of the integrator tests (test_erk.cpp, test_integrator_methods.cpp): the two-body
 // problem with mu = 1 in double, complex-step and dual scalars, and the planar Kepler orbit it
 // integrates, in closed form.
 #pragma once

@@ -164,7 +164,7 @@ TYPED_TEST(TableauOrder, SparsityPatternIsExact) {
 // Convergence order on fixed meshes.
 
 // Verner 9(8) with its embedded 8th-order weights as the propagated solution: the same core
-// (rk87_core.hpp is generic over the tableau type) run on the other formula of the pair.
+// (erk.hpp is generic over the tableau type) run on the other formula of the pair.
 struct Verner98Embedded : Verner98Tableau {
   static constexpr int order = 8;
   static constexpr int embedded_order = 8;

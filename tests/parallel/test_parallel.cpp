@@ -277,7 +277,7 @@ Mesh record(const Case& c, double tof, bool compensated = true, sens::Method met
 
 // The per-step maps re-take the state integration's steps with its own stage arithmetic: their
 // value parts x_j + dx_j are the plain update's states bit for bit. The default (compensated)
-// update adds the carried rounding error e_j (at most half an ulp of x_j, rk87_core.hpp) to each
+// update adds the carried rounding error e_j (at most half an ulp of x_j, stepper.hpp) to each
 // increment, so there x_j+1 and x_j + dx_j may differ by the rounding of x_j, never by more.
 void expect_value_parts_reproduce_the_state_integration(sens::Method method) {
   constexpr double kEps = 2.220446049250313e-16;

@@ -9,7 +9,7 @@
 // back to back (BatchArgs::row_doubles = n + m + np + 2 doubles), and its IntegratorOptions. The
 // worker seeds z = (x0, u) as the CPU backends `dual` (order 1: Dual<w>, w = n + m) and
 // `hyperdual` (order 2: HyperDual<w>) do (diff::seed with every input on its own slot), and
-// integrates the n state components with the integrator's own adaptive driver (rk87_core.hpp:
+// integrates the n state components with the integrator's own adaptive driver (integrator/driver.hpp:
 // begin / attempt, step-size control on the real parts of all n components, as
 // PropagationMap::integrate does on the CPU). So a trajectory takes the CPU's steps, with the CPU's
 // arithmetic (IEEE double, no FMA contraction), and its result equals `dual` / `hyperdual` to the

@@ -74,7 +74,7 @@ class Dynamics {
 
   // The adaptive integration of the plain double state x (state_dim() values, in/out) from t0 to
   // tf with the controls u and the parameters p of rhs(), compiled where the model is: the
-  // integrator of rk87_core.hpp (the method of opt) instantiated for the model's dimension with
+  // integrator of erk.hpp (the method of opt) instantiated for the model's dimension with
   // its rhs inlined, so no indirect call per stage. The same IEEE operations in the same order as
   // integrate_adaptive over rhs(), hence the same steps, the same bits and the same stats. Returns
   // false, touching nothing, when this Dynamics has none (the default: a Dynamics written by hand

@@ -148,7 +148,7 @@ inline void model_rhs(double t, const S* x, const S* u, const P* p, S* dxdt) {
 }
 
 // The model's double rhs with u and p bound, and the type-erased observer, as the integrator of
-// rk87_core.hpp takes them: both inline, so that the compiled state integration below has the
+// erk.hpp takes them: both inline, so that the compiled state integration below has the
 // model's code in its stage loop.
 template <class M>
 struct InlineModelRhs {

@@ -1,5 +1,5 @@
 // sens: the integration methods by name, and the run-time dispatch from a sens::Method to the
-// tableau type the arithmetic of rk87_core.hpp is compiled for. Host only (the device kernels get
+// tableau type the arithmetic of erk.hpp is compiled for. Host only (the device kernels get
 // the tableau as a compile-time choice of the generated source, backends/cuda).
 #pragma once
 

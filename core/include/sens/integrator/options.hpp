@@ -8,7 +8,7 @@
 SENS_BEGIN_NAMESPACE
 
 // The integration method: an embedded Runge-Kutta pair (its tableau is the template parameter T of
-// rk87_core.hpp; sens/integrator/methods.hpp has the names and the run-time dispatch).
+// erk.hpp; sens/integrator/methods.hpp has the names and the run-time dispatch).
 enum class Method {
   rk87,      // Prince-Dormand RK8(7)13M, 13 stages (rk87_tableau.hpp): the seed's, the default
   verner98,  // Verner's "most efficient" 9(8) pair, 16 stages (verner98_tableau.hpp)
@@ -27,7 +27,7 @@ struct IntegratorOptions {
   double fac_min = 0.2;         // in (0, 1]: strongest shrink per step
   double fac_max = 5.0;         // >= 1: strongest growth per step
   // Compensated (Kahan) summation of the update x + h sum b_i k_i, in every part of the scalar
-  // (rk87_core.hpp, compensated_update): the rounding of each step's update no longer
+  // (stepper.hpp, compensated_update): the rounding of each step's update no longer
   // accumulates. false: the plain update (kept to measure what the compensation buys).
   bool compensated = true;
   Method method = Method::rk87;  // the Runge-Kutta pair
